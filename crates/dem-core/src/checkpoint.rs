@@ -1,0 +1,102 @@
+//! Checkpoints: the full dynamical state, in the system's internal order, so that a
+//! restored system continues bitwise as if never stopped.
+
+use crate::error::{DemError, Result};
+use crate::neighbor::PairList;
+use crate::state::Vec3;
+use crate::system::System;
+
+/// The state of a [`System`] at the end of a step: particles (internal order, with their
+/// tags), the forces of that step (velocity Verlet starts the next step with them), the
+/// neighbour list with its shear histories, wall histories, and the clock.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    pub tag: Vec<u32>,
+    pub position: Vec<Vec3>,
+    pub velocity: Vec<Vec3>,
+    pub omega: Vec<Vec3>,
+    pub image: Vec<[i32; 3]>,
+    pub force: Vec<Vec3>,
+    pub torque: Vec<Vec3>,
+    pub reference: Vec<Vec3>,
+    pub pairs: Vec<[u32; 2]>,
+    pub shear: Vec<Vec3>,
+    pub wall_shear: Vec<Vec<Vec3>>,
+    pub step: u64,
+    pub builds: u64,
+}
+
+impl System {
+    pub fn snapshot(&self) -> Snapshot {
+        let p = &self.parts;
+        Snapshot {
+            tag: p.tag.clone(),
+            position: p.position.clone(),
+            velocity: p.velocity.clone(),
+            omega: p.omega.clone(),
+            image: p.image.clone(),
+            force: p.force.clone(),
+            torque: p.torque.clone(),
+            reference: self.reference.clone(),
+            pairs: self.list.pairs.clone(),
+            shear: self.list.shear.clone(),
+            wall_shear: self.wall_shear.clone(),
+            step: self.step,
+            builds: self.builds,
+        }
+    }
+
+    /// Load a snapshot taken from a system built from the same configuration.
+    pub fn restore(&mut self, s: &Snapshot) -> Result<()> {
+        let n = self.len();
+        let bad = |what: String| Err(DemError::BadCheckpoint(what));
+        for (name, len) in [
+            ("tag", s.tag.len()),
+            ("position", s.position.len()),
+            ("velocity", s.velocity.len()),
+            ("omega", s.omega.len()),
+            ("image", s.image.len()),
+            ("force", s.force.len()),
+            ("torque", s.torque.len()),
+            ("reference", s.reference.len()),
+        ] {
+            if len != n {
+                return bad(format!("{name} has {len} entries for {n} particles"));
+            }
+        }
+        if s.shear.len() != s.pairs.len() {
+            return bad(format!("{} shear vectors for {} pairs", s.shear.len(), s.pairs.len()));
+        }
+        if s.wall_shear.len() != self.walls.len() || s.wall_shear.iter().any(|w| w.len() != n) {
+            return bad(format!("wall histories for {} walls, system has {}", s.wall_shear.len(), self.walls.len()));
+        }
+        if let Some(p) = s.pairs.iter().find(|p| p[0] >= p[1] || p[1] as usize >= n) {
+            return bad(format!("pair {p:?} is not an ordered pair of particle slots"));
+        }
+        // Constants follow their tags into the snapshot's order.
+        let slot = self.parts.slot_of_tag();
+        let mut seen = vec![false; n];
+        let mut order = Vec::with_capacity(n);
+        for &t in &s.tag {
+            if t as usize >= n || seen[t as usize] {
+                return bad(format!("tags are not a permutation of 0..{n}"));
+            }
+            seen[t as usize] = true;
+            order.push(slot[t as usize]);
+        }
+        self.parts.permute(&order);
+        let p = &mut self.parts;
+        p.position.clone_from(&s.position);
+        p.velocity.clone_from(&s.velocity);
+        p.omega.clone_from(&s.omega);
+        p.image.clone_from(&s.image);
+        p.force.clone_from(&s.force);
+        p.torque.clone_from(&s.torque);
+        self.reference.clone_from(&s.reference);
+        self.list = PairList::from_pairs(s.pairs.clone(), s.shear.clone(), n);
+        self.wall_shear.clone_from(&s.wall_shear);
+        self.step = s.step;
+        self.builds = s.builds;
+        Ok(())
+    }
+}

@@ -1,0 +1,463 @@
+//! The system: state, parameters, neighbour structures and the step loop.
+
+use rayon::ThreadPool;
+
+use crate::boundary::Domain;
+use crate::contact::{pair_forces, MindlinHistory, NoFriction, PairBuffers};
+use crate::error::{require_positive, DemError, Result};
+use crate::integrate::{self, Fault};
+use crate::neighbor::{CellGrid, PairList};
+use crate::species::{stable_time_step, PairTable};
+use crate::state::{Particles, Vec3, NO_BODY};
+use crate::wall::{wall_forces, Surface, Shape, Wall};
+
+/// When the Verlet list is rebuilt.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RebuildPolicy {
+    /// When some particle moved more than half the skin since the last build.
+    #[default]
+    Auto,
+    /// Every step (a reference for tests of the history bookkeeping).
+    EveryStep,
+}
+
+/// Everything needed to build a [`System`]. Per-particle arrays are in tag order.
+#[derive(Debug, Clone)]
+pub struct SystemConfig {
+    pub position: Vec<Vec3>,
+    pub velocity: Vec<Vec3>,
+    pub omega: Vec<Vec3>,
+    pub radius: Vec<f64>,
+    pub mass: Vec<f64>,
+    pub species: Vec<u16>,
+    pub table: PairTable,
+    pub walls: Vec<Wall>,
+    pub gravity: Vec3,
+    pub domain: Domain,
+    pub dt: f64,
+    /// Verlet skin in m; default a fifth of the largest radius.
+    pub skin: Option<f64>,
+    /// Worker threads; 0 means all cores.
+    pub threads: usize,
+    /// Largest initial overlap accepted, as a fraction of the smaller radius.
+    pub max_initial_overlap: f64,
+    pub rebuild: RebuildPolicy,
+    /// Time at step 0.
+    pub start_time: f64,
+}
+
+/// Default limit of initial overlaps: 2 % of the smaller radius.
+pub const DEFAULT_MAX_INITIAL_OVERLAP: f64 = 0.02;
+
+/// A DEM system of spheres, walls and periodic boundaries.
+pub struct System {
+    pub(crate) parts: Particles,
+    pub(crate) domain: Domain,
+    pub(crate) table: PairTable,
+    pub(crate) walls: Vec<Wall>,
+    /// Shear history of each wall with each particle, `wall_shear[w][slot]`.
+    pub(crate) wall_shear: Vec<Vec<Vec3>>,
+    pub(crate) gravity: Vec3,
+    pub(crate) dt: f64,
+    pub(crate) step: u64,
+    pub(crate) start_time: f64,
+    pub(crate) skin: f64,
+    grid: CellGrid,
+    pub(crate) list: PairList,
+    /// Positions at the last neighbour build.
+    pub(crate) reference: Vec<Vec3>,
+    buffers: PairBuffers,
+    friction: bool,
+    rebuild: RebuildPolicy,
+    pub(crate) builds: u64,
+    stable_dt: f64,
+    pool: ThreadPool,
+}
+
+impl System {
+    /// Validate the configuration, build the neighbour list, check initial overlaps and
+    /// the time step, and compute the initial forces.
+    pub fn new(cfg: SystemConfig) -> Result<Self> {
+        let parts = validate_particles(&cfg)?;
+        validate_domain(&cfg, &parts)?;
+        for (w, wall) in cfg.walls.iter().enumerate() {
+            wall.params.validate(&format!("wall[{w}]"))?;
+        }
+        require_positive("dt", cfg.dt)?;
+        let r_max = parts.radius.iter().cloned().fold(0.0, f64::max);
+        let skin = cfg.skin.unwrap_or(0.2 * r_max);
+        require_positive("skin", skin)?;
+        let range = 2.0 * r_max + skin;
+        for a in 0..3 {
+            let len = cfg.domain.hi[a] - cfg.domain.lo[a];
+            if cfg.domain.periodic[a] && len < 2.0 * range {
+                return Err(DemError::DomainTooSmall { axis: a, length: len, range });
+            }
+        }
+        let (stable_dt, stiffest) = stability_bound(&parts, &cfg.table, &cfg.walls);
+        if cfg.dt > stable_dt {
+            return Err(DemError::TimeStepTooLarge { dt: cfg.dt, bound: stable_dt, contact: stiffest });
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(cfg.threads)
+            .build()
+            .map_err(|e| DemError::InvalidParameter { name: "threads".into(), value: cfg.threads as f64, expected: e.to_string() })?;
+        let n = parts.len();
+        let friction = cfg.table.any_friction();
+        let mut system = Self {
+            grid: CellGrid::new(&cfg.domain, range, n),
+            wall_shear: vec![vec![Vec3::zeros(); n]; cfg.walls.len()],
+            parts,
+            domain: cfg.domain,
+            table: cfg.table,
+            walls: cfg.walls,
+            gravity: cfg.gravity,
+            dt: cfg.dt,
+            step: 0,
+            start_time: cfg.start_time,
+            skin,
+            list: PairList::default(),
+            reference: Vec::new(),
+            buffers: PairBuffers::default(),
+            friction,
+            rebuild: cfg.rebuild,
+            builds: 0,
+            stable_dt,
+            pool,
+        };
+        system.rebuild_neighbours();
+        system.check_initial_overlaps(cfg.max_initial_overlap)?;
+        system.compute_forces(0.0);
+        Ok(system)
+    }
+
+    pub fn len(&self) -> usize {
+        self.parts.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.parts.is_empty()
+    }
+
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// The stability bound the time step was checked against.
+    pub fn stable_dt(&self) -> f64 {
+        self.stable_dt
+    }
+
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+
+    /// Simulated time, `start_time + step * dt` (no accumulated round-off).
+    pub fn time(&self) -> f64 {
+        self.start_time + self.step as f64 * self.dt
+    }
+
+    pub fn skin(&self) -> f64 {
+        self.skin
+    }
+
+    /// Number of neighbour-list builds so far.
+    pub fn neighbour_builds(&self) -> u64 {
+        self.builds
+    }
+
+    pub fn threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+
+    pub fn domain(&self) -> &Domain {
+        &self.domain
+    }
+
+    pub fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+
+    pub fn particles(&self) -> &Particles {
+        &self.parts
+    }
+
+    /// Advance `n` steps. On a fault (NaN, a grain leaving the domain) the system is left
+    /// in the state of the last good step, which is recovered by replaying from the start
+    /// of this call (the dynamics are deterministic), and the error says which step and
+    /// which particle (by tag) failed.
+    pub fn run(&mut self, n: u64) -> Result<()> {
+        let backup = self.snapshot();
+        let start = self.step;
+        for _ in 0..n {
+            if let Err(err) = self.advance() {
+                let good_steps = self.step - start - 1;
+                self.restore(&backup)?;
+                for _ in 0..good_steps {
+                    self.advance()?;
+                }
+                return Err(err);
+            }
+        }
+        Ok(())
+    }
+
+    /// One velocity-Verlet step.
+    fn advance(&mut self) -> Result<()> {
+        let dt = self.dt;
+        let report = self.pool.install(|| integrate::kick_drift(&mut self.parts, &self.reference, &self.domain, dt));
+        self.step += 1;
+        if let Some((i, fault)) = report.bad {
+            let particle = self.parts.tag[i] as usize;
+            return Err(match fault {
+                Fault::NonFinite => DemError::Diverged { step: self.step, particle, quantity: "position" },
+                Fault::Escaped { axis } => {
+                    DemError::Escaped { step: self.step, particle, axis, value: self.parts.position[i][axis] }
+                }
+            });
+        }
+        let half_skin = 0.5 * self.skin;
+        if self.rebuild == RebuildPolicy::EveryStep || report.max_displacement2 > half_skin * half_skin {
+            self.rebuild_neighbours();
+        }
+        self.compute_forces(dt);
+        if let Some(i) = self.pool.install(|| integrate::kick(&mut self.parts, dt)) {
+            return Err(DemError::Diverged { step: self.step, particle: self.parts.tag[i] as usize, quantity: "force" });
+        }
+        Ok(())
+    }
+
+    /// Forces and torques at the current positions and time; `shear_dt` is the time over
+    /// which tangential histories are incremented (0 at set-up).
+    fn compute_forces(&mut self, shear_dt: f64) {
+        let t = self.time();
+        let Self { parts, domain, table, walls, wall_shear, list, buffers, gravity, pool, friction, .. } = self;
+        pool.install(|| {
+            if *friction {
+                pair_forces::<MindlinHistory>(parts, domain, table, list, buffers, gravity, shear_dt);
+            } else {
+                pair_forces::<NoFriction>(parts, domain, table, list, buffers, gravity, shear_dt);
+            }
+            for (wall, shear) in walls.iter().zip(wall_shear.iter_mut()) {
+                wall_forces(wall, t, parts, shear, shear_dt);
+            }
+        });
+    }
+
+    /// Wrap periodic positions, sort particles by cell, rebuild the pair list and carry
+    /// the tangential histories over by tag.
+    fn rebuild_neighbours(&mut self) {
+        let memory = self.list.remember(&self.parts);
+        for (x, img) in self.parts.position.iter_mut().zip(self.parts.image.iter_mut()) {
+            self.domain.wrap(x, img);
+        }
+        let cells: Vec<usize> = self.parts.position.iter().map(|x| self.grid.cell_of(x)).collect();
+        let (order, cell_start) = counting_sort(&cells, self.grid.n_cells());
+        if order.iter().enumerate().any(|(k, &o)| k != o) {
+            self.parts.permute(&order);
+            for shear in &mut self.wall_shear {
+                let old = std::mem::take(shear);
+                *shear = order.iter().map(|&k| old[k]).collect();
+            }
+        }
+        let Self { parts, domain, grid, skin, pool, .. } = self;
+        let mut list = pool.install(|| PairList::build(parts, domain, grid, &cell_start, *skin));
+        list.restore(parts, &memory);
+        self.list = list;
+        self.reference = self.parts.position.clone();
+        self.builds += 1;
+    }
+
+    fn check_initial_overlaps(&self, limit: f64) -> Result<()> {
+        let p = &self.parts;
+        for pair in &self.list.pairs {
+            let (i, j) = (pair[0] as usize, pair[1] as usize);
+            let d = self.domain.minimum_image(p.position[i] - p.position[j]).norm();
+            let delta = p.radius[i] + p.radius[j] - d;
+            let fraction = delta / p.radius[i].min(p.radius[j]);
+            if fraction > limit {
+                return Err(DemError::Overlap {
+                    first: format!("particle {}", p.tag[i]),
+                    second: format!("particle {}", p.tag[j]),
+                    delta,
+                    fraction,
+                    limit,
+                });
+            }
+        }
+        let t = self.time();
+        for (w, wall) in self.walls.iter().enumerate() {
+            let (offset, _) = wall.motion.at(t);
+            for i in 0..p.len() {
+                if let Some((_, delta)) = surface_contact(&wall.shape, &(p.position[i] - offset), p.radius[i]) {
+                    let fraction = delta / p.radius[i];
+                    if fraction > limit {
+                        return Err(DemError::Overlap {
+                            first: format!("particle {}", p.tag[i]),
+                            second: format!("wall {w}"),
+                            delta,
+                            fraction,
+                            limit,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Replace the velocities and spins (tag order), e.g. to launch a grain.
+    pub fn set_velocities(&mut self, velocity: &[Vec3], omega: &[Vec3]) -> Result<()> {
+        let n = self.len();
+        for (name, v) in [("velocity", velocity), ("omega", omega)] {
+            if v.len() != n {
+                return Err(DemError::LengthMismatch { name: name.into(), got: v.len(), expected: n });
+            }
+            check_finite_vectors(name, v)?;
+        }
+        for i in 0..n {
+            let t = self.parts.tag[i] as usize;
+            self.parts.velocity[i] = velocity[t];
+            self.parts.omega[i] = omega[t];
+        }
+        Ok(())
+    }
+}
+
+/// Contact of a sphere with a wall shape in the wall's rest frame.
+pub(crate) fn surface_contact(shape: &Shape, centre: &Vec3, radius: f64) -> Option<(Vec3, f64)> {
+    match shape {
+        Shape::Plane(p) => p.contact(centre, radius),
+    }
+}
+
+/// Stable counting sort of slots by cell: `order[k]` is the old slot now at `k`, and
+/// `start` the compressed rows of cells.
+fn counting_sort(cells: &[usize], n_cells: usize) -> (Vec<usize>, Vec<u32>) {
+    let mut start = vec![0u32; n_cells + 1];
+    for &c in cells {
+        start[c + 1] += 1;
+    }
+    for c in 0..n_cells {
+        start[c + 1] += start[c];
+    }
+    let mut fill = start.clone();
+    let mut order = vec![0usize; cells.len()];
+    for (i, &c) in cells.iter().enumerate() {
+        order[fill[c] as usize] = i;
+        fill[c] += 1;
+    }
+    (order, start)
+}
+
+fn check_finite_vectors(name: &str, v: &[Vec3]) -> Result<()> {
+    for (i, x) in v.iter().enumerate() {
+        if let Some(&c) = x.iter().find(|c| !c.is_finite()) {
+            return Err(DemError::NonFiniteInput { name: name.into(), index: i, value: c });
+        }
+    }
+    Ok(())
+}
+
+fn validate_particles(cfg: &SystemConfig) -> Result<Particles> {
+    let n = cfg.position.len();
+    for (name, len) in [
+        ("velocity", cfg.velocity.len()),
+        ("omega", cfg.omega.len()),
+        ("radius", cfg.radius.len()),
+        ("mass", cfg.mass.len()),
+        ("species", cfg.species.len()),
+    ] {
+        if len != n {
+            return Err(DemError::LengthMismatch { name: name.into(), got: len, expected: n });
+        }
+    }
+    check_finite_vectors("position", &cfg.position)?;
+    check_finite_vectors("velocity", &cfg.velocity)?;
+    check_finite_vectors("omega", &cfg.omega)?;
+    for i in 0..n {
+        require_positive(format!("radius[{i}]"), cfg.radius[i])?;
+        require_positive(format!("mass[{i}]"), cfg.mass[i])?;
+        if cfg.species[i] as usize >= cfg.table.n_species() {
+            return Err(DemError::InvalidParameter {
+                name: format!("species[{i}]"),
+                value: cfg.species[i] as f64,
+                expected: format!("an index below the number of species ({})", cfg.table.n_species()),
+            });
+        }
+    }
+    for a in 0..3 {
+        if !(cfg.gravity[a].is_finite()) {
+            return Err(DemError::NonFiniteInput { name: "gravity".into(), index: a, value: cfg.gravity[a] });
+        }
+    }
+    Ok(Particles {
+        tag: (0..n as u32).collect(),
+        position: cfg.position.clone(),
+        velocity: cfg.velocity.clone(),
+        omega: cfg.omega.clone(),
+        image: vec![[0; 3]; n],
+        radius: cfg.radius.clone(),
+        mass: cfg.mass.clone(),
+        species: cfg.species.clone(),
+        body: vec![NO_BODY; n],
+        force: vec![Vec3::zeros(); n],
+        torque: vec![Vec3::zeros(); n],
+    })
+}
+
+fn validate_domain(cfg: &SystemConfig, parts: &Particles) -> Result<()> {
+    let d = &cfg.domain;
+    for a in 0..3 {
+        let (lo, hi) = (d.lo[a], d.hi[a]);
+        if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+            return Err(DemError::InvalidParameter {
+                name: format!("domain axis {a}"),
+                value: hi - lo,
+                expected: "finite bounds with hi > lo".into(),
+            });
+        }
+    }
+    for (i, x) in parts.position.iter().enumerate() {
+        if let Some(axis) = d.escaped_axis(x) {
+            return Err(DemError::OutsideDomain { particle: i, axis, value: x[axis], lo: d.lo[axis], hi: d.hi[axis] });
+        }
+    }
+    Ok(())
+}
+
+/// The smallest stable time step over all species pairs and walls, with a description
+/// of the stiffest contact. Species are represented by their smallest grain.
+fn stability_bound(parts: &Particles, table: &PairTable, walls: &[Wall]) -> (f64, String) {
+    let ns = table.n_species();
+    let mut smallest = vec![(f64::INFINITY, f64::INFINITY); ns];
+    for i in 0..parts.len() {
+        let s = &mut smallest[parts.species[i] as usize];
+        s.0 = s.0.min(parts.radius[i]);
+        s.1 = s.1.min(parts.mass[i]);
+    }
+    let mut best = (f64::INFINITY, String::from("none"));
+    for a in 0..ns {
+        let (ra, ma) = smallest[a];
+        if !ra.is_finite() {
+            continue;
+        }
+        for b in a..ns {
+            let (rb, mb) = smallest[b];
+            if !rb.is_finite() {
+                continue;
+            }
+            let bound = stable_time_step(table.get(a, b), ra * rb / (ra + rb), ma * mb / (ma + mb), ra.min(rb));
+            if bound < best.0 {
+                best = (bound, format!("species {a} with species {b}"));
+            }
+        }
+        for (w, wall) in walls.iter().enumerate() {
+            let bound = stable_time_step(&wall.params, ra, ma, ra);
+            if bound < best.0 {
+                best = (bound, format!("species {a} with wall {w}"));
+            }
+        }
+    }
+    best
+}

@@ -1,0 +1,27 @@
+//! An infinite plane.
+
+use super::Surface;
+use crate::state::Vec3;
+
+/// The half-space boundary `{x : (x - point) . normal = 0}`; grains live on the side the
+/// normal points to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plane {
+    pub point: Vec3,
+    /// Unit normal pointing into the domain.
+    pub normal: Vec3,
+}
+
+impl Plane {
+    pub fn new(point: Vec3, normal: Vec3) -> Self {
+        Self { point, normal: normal.normalize() }
+    }
+}
+
+impl Surface for Plane {
+    #[inline(always)]
+    fn contact(&self, centre: &Vec3, radius: f64) -> Option<(Vec3, f64)> {
+        let d = (centre - self.point).dot(&self.normal);
+        (d < radius).then(|| (self.normal, radius - d))
+    }
+}

@@ -1,0 +1,166 @@
+//! Conversions between numpy arrays / dicts and dem-core types.
+
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2, PyReadonlyArray3};
+use pyo3::prelude::*;
+use pyo3::types::{PyAnyMethods, PyDict};
+
+use dem_core::{ContactParams, LeverArm, Motion, PairTable, Plane, Shape, Snapshot, Vec3, Wall};
+
+use crate::errors::scene_error;
+
+/// Rows of an (N, 3) array as vectors.
+pub fn vec3_rows(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Vec3>> {
+    let v = a.as_array();
+    if v.ncols() != 3 {
+        return Err(scene_error(&format!("{name} must have shape (N, 3), got {:?}", v.shape())));
+    }
+    Ok(v.rows().into_iter().map(|r| Vec3::new(r[0], r[1], r[2])).collect())
+}
+
+pub fn vectors_to_array<'py>(py: Python<'py>, v: &[Vec3]) -> Bound<'py, PyArray2<f64>> {
+    let flat: Vec<f64> = v.iter().flat_map(|x| [x[0], x[1], x[2]]).collect();
+    Array2::from_shape_vec((v.len(), 3), flat).expect("shape").into_pyarray(py)
+}
+
+fn arrays_to_vectors(a: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Vec3>> {
+    let arr: PyReadonlyArray2<'_, f64> = a.extract().map_err(|_| scene_error(&format!("checkpoint field {name} must be a float (N, 3) array")))?;
+    vec3_rows(name, &arr)
+}
+
+/// Contact table from an (S, S, 5) array of (kn, kt, gamma_n, gamma_t, mu).
+pub fn pair_table(a: &PyReadonlyArray3<'_, f64>, clip_attraction: bool) -> PyResult<PairTable> {
+    let v = a.as_array();
+    let s = v.shape();
+    if s[0] != s[1] || s[2] != 5 {
+        return Err(scene_error(&format!("pair_params must have shape (S, S, 5), got {s:?}")));
+    }
+    let params = (0..s[0])
+        .flat_map(|i| (0..s[1]).map(move |j| (i, j)))
+        .map(|(i, j)| ContactParams {
+            kn: v[[i, j, 0]],
+            kt: v[[i, j, 1]],
+            gamma_n: v[[i, j, 2]],
+            gamma_t: v[[i, j, 3]],
+            mu: v[[i, j, 4]],
+            clip_attraction,
+        })
+        .collect();
+    PairTable::new(s[0], params).map_err(crate::errors::to_py)
+}
+
+fn get<'py, T: FromPyObjectOwned<'py>>(d: &Bound<'py, PyDict>, key: &str, owner: &str) -> PyResult<T> {
+    let item = d.get_item(key)?.ok_or_else(|| scene_error(&format!("{owner} is missing the key '{key}'")))?;
+    item.extract().map_err(|_| scene_error(&format!("{owner}.{key} has the wrong type")))
+}
+
+/// A wall from `{"kind": "plane", "point", "normal", "kn", "kt", "gamma_n", "gamma_t", "mu",
+/// "tangential", "arm": "contact"|"surface", "clip_attraction", "motion": None | {...}}`.
+pub fn wall_from_dict(index: usize, d: &Bound<'_, PyAny>) -> PyResult<Wall> {
+    let owner = format!("walls[{index}]");
+    let d = d.cast::<PyDict>().map_err(|_| scene_error(&format!("{owner} must be a dict")))?;
+    let kind: String = get(d, "kind", &owner)?;
+    let shape = match kind.as_str() {
+        "plane" => {
+            let point: [f64; 3] = get(d, "point", &owner)?;
+            let normal: [f64; 3] = get(d, "normal", &owner)?;
+            let n = Vec3::from(normal);
+            if !(n.norm() > 0.0) {
+                return Err(scene_error(&format!("{owner}.normal must be a non-zero vector")));
+            }
+            Shape::Plane(Plane::new(Vec3::from(point), n))
+        }
+        other => return Err(scene_error(&format!("{owner}.kind = '{other}' is not a known wall kind (expected 'plane')"))),
+    };
+    let params = ContactParams {
+        kn: get(d, "kn", &owner)?,
+        kt: get(d, "kt", &owner)?,
+        gamma_n: get(d, "gamma_n", &owner)?,
+        gamma_t: get(d, "gamma_t", &owner)?,
+        mu: get(d, "mu", &owner)?,
+        clip_attraction: get(d, "clip_attraction", &owner)?,
+    };
+    let arm: String = get(d, "arm", &owner)?;
+    let arm = match arm.as_str() {
+        "contact" => LeverArm::ContactPoint,
+        "surface" => LeverArm::Surface,
+        other => return Err(scene_error(&format!("{owner}.arm = '{other}' (expected 'contact' or 'surface')"))),
+    };
+    let motion = match d.get_item("motion")? {
+        None => Motion::Static,
+        Some(m) if m.is_none() => Motion::Static,
+        Some(m) => {
+            let mowner = format!("{owner}.motion");
+            let m = m.cast::<PyDict>().map_err(|_| scene_error(&format!("{mowner} must be a dict or None")))?;
+            let kind: String = get(m, "kind", &mowner)?;
+            match kind.as_str() {
+                "sine" => {
+                    let direction: [f64; 3] = get(m, "direction", &mowner)?;
+                    Motion::Sine {
+                        amplitude: get(m, "amplitude", &mowner)?,
+                        frequency: get(m, "frequency", &mowner)?,
+                        phase: get(m, "phase", &mowner)?,
+                        direction: Vec3::from(direction).normalize(),
+                    }
+                }
+                other => return Err(scene_error(&format!("{mowner}.kind = '{other}' is not a known motion (expected 'sine')"))),
+            }
+        }
+    };
+    Ok(Wall { shape, params, tangential: get(d, "tangential", &owner)?, arm, motion })
+}
+
+pub fn snapshot_to_dict<'py>(py: Python<'py>, s: &Snapshot) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("tag", s.tag.clone().into_pyarray(py))?;
+    for (k, v) in [
+        ("position", &s.position),
+        ("velocity", &s.velocity),
+        ("omega", &s.omega),
+        ("force", &s.force),
+        ("torque", &s.torque),
+        ("reference", &s.reference),
+        ("shear", &s.shear),
+    ] {
+        d.set_item(k, vectors_to_array(py, v))?;
+    }
+    let image: Vec<i32> = s.image.iter().flatten().copied().collect();
+    d.set_item("image", Array2::from_shape_vec((s.image.len(), 3), image).expect("shape").into_pyarray(py))?;
+    let pairs: Vec<u32> = s.pairs.iter().flatten().copied().collect();
+    d.set_item("pairs", Array2::from_shape_vec((s.pairs.len(), 2), pairs).expect("shape").into_pyarray(py))?;
+    let walls: Vec<_> = s.wall_shear.iter().map(|w| vectors_to_array(py, w)).collect();
+    d.set_item("wall_shear", walls)?;
+    d.set_item("step", s.step)?;
+    d.set_item("builds", s.builds)?;
+    Ok(d)
+}
+
+pub fn snapshot_from_dict(d: &Bound<'_, PyDict>) -> PyResult<Snapshot> {
+    let field = |k: &str| d.get_item(k)?.ok_or_else(|| scene_error(&format!("checkpoint is missing '{k}'")));
+    let tag: Vec<u32> = field("tag")?.extract::<numpy::PyReadonlyArray1<'_, u32>>()?.as_array().to_vec();
+    let image_arr: PyReadonlyArray2<'_, i32> = field("image")?.extract()?;
+    let image = image_arr.as_array().rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
+    let pairs_arr: PyReadonlyArray2<'_, u32> = field("pairs")?.extract()?;
+    let pairs = pairs_arr.as_array().rows().into_iter().map(|r| [r[0], r[1]]).collect();
+    let wall_list = field("wall_shear")?;
+    let mut wall_shear = Vec::new();
+    for w in wall_list.try_iter()? {
+        wall_shear.push(arrays_to_vectors(&w?, "wall_shear")?);
+    }
+    Ok(Snapshot {
+        tag,
+        position: arrays_to_vectors(&field("position")?, "position")?,
+        velocity: arrays_to_vectors(&field("velocity")?, "velocity")?,
+        omega: arrays_to_vectors(&field("omega")?, "omega")?,
+        image,
+        force: arrays_to_vectors(&field("force")?, "force")?,
+        torque: arrays_to_vectors(&field("torque")?, "torque")?,
+        reference: arrays_to_vectors(&field("reference")?, "reference")?,
+        pairs,
+        shear: arrays_to_vectors(&field("shear")?, "shear")?,
+        wall_shear,
+        step: field("step")?.extract()?,
+        builds: field("builds")?.extract()?,
+    })
+}
+

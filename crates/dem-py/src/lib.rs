@@ -1,0 +1,237 @@
+//! PyO3 bindings of dem-core, exposed as `granrust._core`. This crate only converts
+//! arrays, dictionaries and errors; the physics lives in dem-core.
+
+mod convert;
+mod errors;
+
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use dem_core::{Domain, RebuildPolicy, System, SystemConfig, Vec3};
+
+use convert::{pair_table, snapshot_from_dict, snapshot_to_dict, vec3_rows, vectors_to_array, wall_from_dict};
+use errors::to_py;
+
+/// Steps run between two checks for Ctrl-C.
+const SIGNAL_CHUNK: u64 = 2000;
+
+/// A DEM system (see `granrust.System` for the documented Python front).
+#[pyclass(name = "System", module = "granrust._core", unsendable)]
+struct PySystem {
+    inner: System,
+}
+
+#[pymethods]
+impl PySystem {
+    #[new]
+    #[pyo3(signature = (position, velocity, omega, radius, mass, species, pair_params, clip_attraction, walls, gravity, lo, hi, periodic, dt, skin=None, threads=0, max_initial_overlap=dem_core::DEFAULT_MAX_INITIAL_OVERLAP, rebuild_every_step=false, start_time=0.0))]
+    fn new(
+        position: PyReadonlyArray2<'_, f64>,
+        velocity: PyReadonlyArray2<'_, f64>,
+        omega: PyReadonlyArray2<'_, f64>,
+        radius: PyReadonlyArray1<'_, f64>,
+        mass: PyReadonlyArray1<'_, f64>,
+        species: PyReadonlyArray1<'_, i64>,
+        pair_params: numpy::PyReadonlyArray3<'_, f64>,
+        clip_attraction: bool,
+        walls: &Bound<'_, PyList>,
+        gravity: [f64; 3],
+        lo: [f64; 3],
+        hi: [f64; 3],
+        periodic: [bool; 3],
+        dt: f64,
+        skin: Option<f64>,
+        threads: usize,
+        max_initial_overlap: f64,
+        rebuild_every_step: bool,
+        start_time: f64,
+    ) -> PyResult<Self> {
+        let species: Vec<u16> = species
+            .as_array()
+            .iter()
+            .enumerate()
+            .map(|(i, &s)| {
+                u16::try_from(s).map_err(|_| errors::scene_error(&format!("invalid value species[{i}] = {s}: must be a non-negative species index")))
+            })
+            .collect::<PyResult<_>>()?;
+        let walls = walls.iter().enumerate().map(|(w, d)| wall_from_dict(w, &d)).collect::<PyResult<Vec<_>>>()?;
+        let cfg = SystemConfig {
+            position: vec3_rows("position", &position)?,
+            velocity: vec3_rows("velocity", &velocity)?,
+            omega: vec3_rows("omega", &omega)?,
+            radius: radius.as_array().to_vec(),
+            mass: mass.as_array().to_vec(),
+            species,
+            table: pair_table(&pair_params, clip_attraction)?,
+            walls,
+            gravity: Vec3::from(gravity),
+            domain: Domain { lo: Vec3::from(lo), hi: Vec3::from(hi), periodic },
+            dt,
+            skin,
+            threads,
+            max_initial_overlap,
+            rebuild: if rebuild_every_step { RebuildPolicy::EveryStep } else { RebuildPolicy::Auto },
+            start_time,
+        };
+        Ok(Self { inner: System::new(cfg).map_err(to_py)? })
+    }
+
+    /// Advance `steps` time steps with the GIL released; Ctrl-C is honoured between chunks.
+    fn run(&mut self, py: Python<'_>, steps: u64) -> PyResult<()> {
+        let mut left = steps;
+        while left > 0 {
+            let chunk = left.min(SIGNAL_CHUNK);
+            let inner = &mut self.inner;
+            py.detach(|| inner.run(chunk)).map_err(to_py)?;
+            left -= chunk;
+            py.check_signals()?;
+        }
+        Ok(())
+    }
+
+    #[getter]
+    fn n(&self) -> usize {
+        self.inner.len()
+    }
+    #[getter]
+    fn time(&self) -> f64 {
+        self.inner.time()
+    }
+    #[getter]
+    fn step(&self) -> u64 {
+        self.inner.step_count()
+    }
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.inner.dt()
+    }
+    #[getter]
+    fn stable_dt(&self) -> f64 {
+        self.inner.stable_dt()
+    }
+    #[getter]
+    fn skin(&self) -> f64 {
+        self.inner.skin()
+    }
+    #[getter]
+    fn threads(&self) -> usize {
+        self.inner.threads()
+    }
+    #[getter]
+    fn neighbour_builds(&self) -> u64 {
+        self.inner.neighbour_builds()
+    }
+
+    /// Positions wrapped into the periodic box, tag order, shape (N, 3).
+    #[getter]
+    fn position<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        vectors_to_array(py, &self.tag_ordered(|p, i| p.position[i]))
+    }
+    /// Positions with periodic images undone.
+    #[getter]
+    fn unwrapped_position<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let d = *self.inner.domain();
+        vectors_to_array(py, &self.tag_ordered(|p, i| d.unwrap(&p.position[i], &p.image[i])))
+    }
+    #[getter]
+    fn velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        vectors_to_array(py, &self.tag_ordered(|p, i| p.velocity[i]))
+    }
+    #[getter]
+    fn omega<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        vectors_to_array(py, &self.tag_ordered(|p, i| p.omega[i]))
+    }
+    #[getter]
+    fn force<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        vectors_to_array(py, &self.tag_ordered(|p, i| p.force[i]))
+    }
+    #[getter]
+    fn torque<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        vectors_to_array(py, &self.tag_ordered(|p, i| p.torque[i]))
+    }
+    #[getter]
+    fn radius<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.tag_ordered(|p, i| p.radius[i]).into_pyarray(py)
+    }
+    #[getter]
+    fn mass<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.tag_ordered(|p, i| p.mass[i]).into_pyarray(py)
+    }
+
+    /// Replace velocities and spins (tag order).
+    fn set_velocities(&mut self, velocity: PyReadonlyArray2<'_, f64>, omega: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
+        let v = vec3_rows("velocity", &velocity)?;
+        let w = vec3_rows("omega", &omega)?;
+        self.inner.set_velocities(&v, &w).map_err(to_py)
+    }
+
+    /// (translational, rotational) kinetic energy in J.
+    fn kinetic_energy(&self) -> (f64, f64) {
+        let e = self.inner.kinetic_energy();
+        (e.translational, e.rotational)
+    }
+    /// (normal Hertz, tangential spring) elastic energy of all contacts in J.
+    fn elastic_energy(&self) -> (f64, f64) {
+        let e = self.inner.elastic_energy();
+        (e.normal, e.tangential)
+    }
+    fn potential_energy(&self) -> f64 {
+        self.inner.potential_energy()
+    }
+    /// (linear, orbital angular, spin angular) momentum about the origin.
+    fn momentum<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+        let m = self.inner.momentum();
+        let a = |v: Vec3| v.as_slice().to_vec().into_pyarray(py);
+        (a(m.linear), a(m.orbital), a(m.spin))
+    }
+    /// Number of sphere-sphere contacts (overlap > 0).
+    fn contact_count(&self) -> usize {
+        self.inner.contact_count()
+    }
+
+    /// The full state as a dict of numpy arrays (a checkpoint).
+    fn snapshot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        snapshot_to_dict(py, &self.inner.snapshot())
+    }
+    /// Load a dict made by `snapshot()` of a system built from the same configuration.
+    fn restore(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
+        let s = snapshot_from_dict(state)?;
+        self.inner.restore(&s).map_err(to_py)
+    }
+}
+
+impl PySystem {
+    fn tag_ordered<T: Copy + Default>(&self, f: impl Fn(&dem_core::state::Particles, usize) -> T) -> Vec<T> {
+        let p = self.inner.particles();
+        let mut out = vec![T::default(); p.len()];
+        for i in 0..p.len() {
+            out[p.tag[i] as usize] = f(p, i);
+        }
+        out
+    }
+}
+
+/// Rayleigh time, thesis eq. 2.6.
+#[pyfunction]
+fn rayleigh_time(radius_min: f64, density: f64, young: f64, poisson: f64) -> f64 {
+    dem_core::rayleigh_time(radius_min, density, &dem_core::Material { young, poisson })
+}
+
+/// (kn, kt) from the two materials, thesis eq. 2.5.
+#[pyfunction]
+fn stiffness_from_materials(young_a: f64, poisson_a: f64, young_b: f64, poisson_b: f64) -> (f64, f64) {
+    dem_core::stiffness_from_materials(
+        &dem_core::Material { young: young_a, poisson: poisson_a },
+        &dem_core::Material { young: young_b, poisson: poisson_b },
+    )
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PySystem>()?;
+    m.add_function(wrap_pyfunction!(rayleigh_time, m)?)?;
+    m.add_function(wrap_pyfunction!(stiffness_from_materials, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,34 @@
+"""granrust: discrete element simulations of vibrated granular matter.
+
+The DEM kernel lives in the compiled extension ``granrust._core``; the analysis
+(:mod:`granrust.analysis`) and stochastic models (:mod:`granrust.models`) are pure
+numpy/scipy and import without it.
+"""
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+__version__ = "0.1.0"
+
+# Names served lazily so that `import granrust.models` works without the compiled core.
+_LAZY = {
+    "System": "granrust.system",
+    "ContactParams": "granrust.system",
+    "PlaneWall": "granrust.system",
+    "SineMotion": "granrust.system",
+    "rayleigh_time": "granrust.system",
+    "GranrustError": "granrust.errors",
+    "SceneError": "granrust.errors",
+    "SimulationDiverged": "granrust.errors",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'granrust' has no attribute {name!r}")
+    return getattr(importlib.import_module(module), name)
+
+
+__all__ = ["__version__", *_LAZY]

@@ -1,0 +1,22 @@
+"""The exception tree of granrust. Kernel errors arrive here with the kernel's message."""
+from __future__ import annotations
+
+
+class GranrustError(Exception):
+    """Base class of every error raised by granrust."""
+
+
+class SceneError(GranrustError, ValueError):
+    """Bad input: a parameter out of range, a typo in a scene file, overlapping grains,
+    a time step above the stability bound. The message names the offending key or value."""
+
+
+class SimulationDiverged(GranrustError):
+    """A NaN or a grain leaving the domain during stepping.
+
+    Attributes ``step`` and ``particle`` (the grain's index as given) locate the fault; the
+    system is left in the state of the last good step.
+    """
+
+    step: int
+    particle: int

@@ -1,0 +1,20 @@
+"""Errors raised by :mod:`granrust.models`.
+
+Every error is a :class:`ValueError` subclass whose message names the offending argument.
+"""
+from __future__ import annotations
+
+__all__ = ["ModelError", "UnstableDriftError", "FitError"]
+
+
+class ModelError(ValueError):
+    """A model was given an invalid argument (the message names it)."""
+
+
+class UnstableDriftError(ModelError):
+    """The drift matrix of an Ornstein–Uhlenbeck process has an eigenvalue with Re λ ≤ 0,
+    so the process has no stationary state."""
+
+
+class FitError(ModelError):
+    """A fit could not be set up from the data given (too few points, non-positive spectrum...)."""

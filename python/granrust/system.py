@@ -1,0 +1,352 @@
+"""Building and stepping a DEM system from numpy arrays.
+
+The physics is in the Rust kernel (``granrust._core``); this module validates Python-side
+input, fills in the thesis defaults and converts to the kernel's plain types.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Mapping, Sequence, Union
+
+import numpy as np
+
+from granrust import _core
+from granrust.errors import SceneError
+
+STANDARD_GRAVITY = 9.81
+#: Poisson ratio of the thesis' steel (appendix A), used to infer Young's modulus from kn
+#: when the Rayleigh time is needed and no material is given.
+STEEL_POISSON = 0.293
+
+
+@dataclass(frozen=True)
+class ContactParams:
+    """Hertz–Mindlin parameters of one kind of contact (thesis eq. 2.4, LAMMPS
+    ``gran/hertz/history`` units): ``kn``, ``kt`` in Pa, ``gamma_n``, ``gamma_t`` in (s m)^-1."""
+
+    kn: float
+    kt: float = 0.0
+    gamma_n: float = 0.0
+    gamma_t: float = 0.0
+    mu: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("kn", "kt", "gamma_n", "gamma_t", "mu"):
+            value = getattr(self, name)
+            if not math.isfinite(value) or value < 0 or (name == "kn" and value == 0):
+                bound = "> 0" if name == "kn" else ">= 0"
+                raise SceneError(f"invalid value {name} = {value}: must be finite and {bound}")
+
+    @classmethod
+    def from_materials(
+        cls,
+        young: float,
+        poisson: float,
+        young_other: float | None = None,
+        poisson_other: float | None = None,
+        *,
+        gamma_n: float = 0.0,
+        gamma_t: float = 0.0,
+        mu: float = 0.0,
+    ) -> "ContactParams":
+        """Stiffnesses from Young's moduli and Poisson ratios, thesis eq. 2.5."""
+        kn, kt = _core.stiffness_from_materials(
+            young, poisson, young if young_other is None else young_other,
+            poisson if poisson_other is None else poisson_other,
+        )
+        return cls(kn=kn, kt=kt, gamma_n=gamma_n, gamma_t=gamma_t, mu=mu)
+
+    def row(self) -> tuple[float, float, float, float, float]:
+        return (self.kn, self.kt, self.gamma_n, self.gamma_t, self.mu)
+
+
+#: Table A.1, grain–grain (steel–steel).
+STEEL_STEEL = ContactParams(kn=153e6, kt=190e6, gamma_n=3.1e4, gamma_t=9.3e3, mu=0.5)
+#: Table A.1, grain–boundary (steel–plexiglass).
+STEEL_WALL = ContactParams(kn=617e5, kt=725e5, gamma_n=1.2e7, gamma_t=1.0e5, mu=0.5)
+
+
+@dataclass(frozen=True)
+class SineMotion:
+    """Wall displacement ``A sin(2 pi f t + phase)`` along ``direction`` (thesis eq. 1.2)."""
+
+    amplitude: float
+    frequency: float
+    phase: float = 0.0
+    direction: tuple[float, float, float] = (0.0, 0.0, 1.0)
+
+    @classmethod
+    def from_gamma(cls, gamma: float, frequency: float, *, phase: float = 0.0,
+                   g: float = STANDARD_GRAVITY) -> "SineMotion":
+        """Amplitude from the shaking parameter ``Gamma = A (2 pi f)^2 / g``."""
+        return cls(amplitude=gamma * g / (2 * math.pi * frequency) ** 2, frequency=frequency, phase=phase)
+
+    @property
+    def gamma(self) -> float:
+        return self.amplitude * (2 * math.pi * self.frequency) ** 2 / STANDARD_GRAVITY
+
+    def to_dict(self) -> dict:
+        return {"kind": "sine", **asdict(self)}
+
+
+@dataclass(frozen=True)
+class PlaneWall:
+    """An infinite plane through ``point`` whose unit ``normal`` points into the domain.
+
+    ``arm`` is where the tangential force acts on a grain: ``"contact"`` (granrust's
+    default, ``R - delta/2`` from the centre, as for grain pairs) or ``"surface"``
+    (``R``, LAMMPS' ``fix wall/gran`` rule, for side-by-side comparisons).
+    """
+
+    point: tuple[float, float, float]
+    normal: tuple[float, float, float]
+    params: ContactParams = STEEL_WALL
+    tangential: bool = True
+    arm: str = "contact"
+    motion: SineMotion | None = None
+
+    def to_dict(self, clip_attraction: bool) -> dict:
+        return {
+            "kind": "plane",
+            "point": tuple(map(float, self.point)),
+            "normal": tuple(map(float, self.normal)),
+            **asdict(self.params),
+            "tangential": self.tangential,
+            "arm": self.arm,
+            "clip_attraction": clip_attraction,
+            "motion": None if self.motion is None else self.motion.to_dict(),
+        }
+
+
+Contacts = Union[ContactParams, Mapping[tuple[int, int], ContactParams]]
+
+
+def rayleigh_time(radius_min: float, density: float, young: float, poisson: float) -> float:
+    """Rayleigh time, thesis eq. 2.6: ``pi R_min sqrt(2(1+nu) rho / Y) / (0.163 nu + 0.8766)``."""
+    return _core.rayleigh_time(radius_min, density, young, poisson)
+
+
+def _vectors(name: str, value: object, n: int, default: float = 0.0) -> np.ndarray:
+    if value is None:
+        return np.full((n, 3), default, dtype=np.float64)
+    a = np.ascontiguousarray(value, dtype=np.float64)
+    if a.shape != (n, 3):
+        raise SceneError(f"{name} must have shape ({n}, 3), got {a.shape}")
+    return a
+
+
+def _per_particle(name: str, value: object, n: int) -> np.ndarray:
+    a = np.ascontiguousarray(np.broadcast_to(np.asarray(value, dtype=np.float64), (n,)))
+    return a
+
+
+def _pair_table(contacts: Contacts, n_species: int) -> np.ndarray:
+    table = np.full((n_species, n_species, 5), np.nan)
+    if isinstance(contacts, ContactParams):
+        table[:, :] = contacts.row()
+    else:
+        for (a, b), params in contacts.items():
+            for s in (a, b):
+                if not 0 <= s < n_species:
+                    raise SceneError(f"contacts key ({a}, {b}) names species {s}, but there are {n_species}")
+            table[a, b] = table[b, a] = params.row()
+    missing = np.argwhere(np.isnan(table[:, :, 0]))
+    if len(missing):
+        a, b = missing[0]
+        raise SceneError(f"contacts has no parameters for the species pair ({a}, {b})")
+    return table
+
+
+@dataclass
+class System:
+    """A system of spheres with Hertz–Mindlin contacts, walls and periodic boundaries.
+
+    Arrays are per grain in the order given (the grain's *tag*); the kernel re-sorts grains
+    internally but every array returned here is in tag order. Either ``densities`` or
+    ``masses`` sets the masses (moment of inertia 2/5 m R^2). ``contacts`` is one
+    :class:`ContactParams` for all pairs or a mapping ``{(a, b): params}`` over species.
+    The time step ``dt`` defaults to ``dt_fraction`` of the Rayleigh time (eq. 2.6) of the
+    smallest grain, with the material ``(young, poisson)`` if given, else Young's modulus
+    inferred from the self-contact ``kn`` of the first species through eq. 2.5 with the
+    thesis steel's Poisson ratio 0.293.
+    """
+
+    positions: np.ndarray
+    radii: np.ndarray | float
+    contacts: Contacts = STEEL_STEEL
+    velocities: np.ndarray | None = None
+    omegas: np.ndarray | None = None
+    densities: np.ndarray | float | None = 8000.0
+    masses: np.ndarray | float | None = None
+    species: np.ndarray | None = None
+    walls: Sequence[PlaneWall] = ()
+    gravity: tuple[float, float, float] = (0.0, 0.0, -STANDARD_GRAVITY)
+    domain: tuple[Sequence[float], Sequence[float]] | None = None
+    periodic: tuple[bool, bool, bool] = (False, False, False)
+    dt: float | None = None
+    dt_fraction: float = 0.2
+    material: tuple[float, float] | None = None
+    skin: float | None = None
+    threads: int = 0
+    max_initial_overlap: float = 0.02
+    rebuild: str = "auto"
+    clip_attraction: bool = False
+    _core: _core.System = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        pos = np.ascontiguousarray(self.positions, dtype=np.float64)
+        if pos.ndim != 2 or pos.shape[1] != 3:
+            raise SceneError(f"positions must have shape (N, 3), got {pos.shape}")
+        n = len(pos)
+        radii = _per_particle("radii", self.radii, n)
+        species = np.zeros(n, dtype=np.int64) if self.species is None else np.ascontiguousarray(self.species, dtype=np.int64)
+        if species.shape != (n,):
+            raise SceneError(f"species must have shape ({n},), got {species.shape}")
+        n_species = int(species.max(initial=0)) + 1
+        masses = self._masses(radii, n)
+        table = _pair_table(self.contacts, n_species)
+        self.resolved_dt = self._resolve_dt(radii, masses, table)
+        if self.rebuild not in ("auto", "always"):
+            raise SceneError(f"rebuild = {self.rebuild!r}: expected 'auto' or 'always'")
+        lo, hi = self._resolve_domain(pos, radii)
+        self._core = _core.System(
+            pos, _vectors("velocities", self.velocities, n), _vectors("omegas", self.omegas, n),
+            radii, masses, species, table, self.clip_attraction,
+            [w.to_dict(self.clip_attraction) for w in self.walls],
+            tuple(map(float, self.gravity)), lo, hi, tuple(map(bool, self.periodic)), self.resolved_dt,
+            skin=self.skin, threads=self.threads, max_initial_overlap=self.max_initial_overlap,
+            rebuild_every_step=self.rebuild == "always",
+        )
+
+    def _masses(self, radii: np.ndarray, n: int) -> np.ndarray:
+        if self.masses is not None:
+            return _per_particle("masses", self.masses, n)
+        if self.densities is None:
+            raise SceneError("give densities or masses")
+        rho = _per_particle("densities", self.densities, n)
+        return rho * (4.0 / 3.0) * np.pi * radii**3
+
+    def _resolve_dt(self, radii: np.ndarray, masses: np.ndarray, table: np.ndarray) -> float:
+        if self.dt is not None:
+            return float(self.dt)
+        if not 0 < self.dt_fraction <= 1:
+            raise SceneError(f"dt_fraction = {self.dt_fraction}: must be in (0, 1]")
+        i = int(np.argmin(radii))
+        density = masses[i] / ((4.0 / 3.0) * np.pi * radii[i] ** 3)
+        if self.material is not None:
+            young, poisson = self.material
+        else:
+            poisson = STEEL_POISSON
+            young = 1.5 * table[0, 0, 0] * (1 - poisson**2)  # eq. 2.5 inverted for one material
+        self.rayleigh_time = rayleigh_time(radii[i], density, young, poisson)
+        return self.dt_fraction * self.rayleigh_time
+
+    def _resolve_domain(self, pos: np.ndarray, radii: np.ndarray) -> tuple[tuple, tuple]:
+        if self.domain is not None:
+            lo, hi = self.domain
+            return tuple(map(float, lo)), tuple(map(float, hi))
+        if len(pos) == 0:
+            raise SceneError("an empty system needs an explicit domain")
+        r = float(radii.max())
+        lo, hi = pos.min(axis=0) - r, pos.max(axis=0) + r
+        margin = np.maximum(0.5 * (hi - lo), 20 * r)
+        return tuple(lo - margin), tuple(hi + margin)
+
+    # -- stepping ---------------------------------------------------------------------
+    def run(self, steps: int) -> None:
+        """Advance ``steps`` time steps (GIL released; Ctrl-C honoured between chunks)."""
+        if steps < 0:
+            raise SceneError(f"steps = {steps}: must be >= 0")
+        self._core.run(int(steps))
+
+    def run_for(self, duration: float) -> None:
+        """Advance by ``duration`` seconds, rounded to whole steps."""
+        self.run(int(round(duration / self._core.dt)))
+
+    # -- state ------------------------------------------------------------------------
+    @property
+    def n(self) -> int:
+        return self._core.n
+
+    @property
+    def time(self) -> float:
+        return self._core.time
+
+    @property
+    def step(self) -> int:
+        return self._core.step
+
+    @property
+    def stable_dt(self) -> float:
+        """Stability bound of the stiffest contact (the check ``dt`` passed)."""
+        return self._core.stable_dt
+
+    @property
+    def neighbour_builds(self) -> int:
+        return self._core.neighbour_builds
+
+    @property
+    def position(self) -> np.ndarray:
+        """Positions wrapped into the periodic box, (N, 3)."""
+        return self._core.position
+
+    @property
+    def unwrapped_position(self) -> np.ndarray:
+        return self._core.unwrapped_position
+
+    @property
+    def velocity(self) -> np.ndarray:
+        return self._core.velocity
+
+    @property
+    def omega(self) -> np.ndarray:
+        return self._core.omega
+
+    @property
+    def force(self) -> np.ndarray:
+        return self._core.force
+
+    @property
+    def torque(self) -> np.ndarray:
+        return self._core.torque
+
+    @property
+    def mass(self) -> np.ndarray:
+        return self._core.mass
+
+    @property
+    def radius(self) -> np.ndarray:
+        return self._core.radius
+
+    def set_velocities(self, velocities: np.ndarray, omegas: np.ndarray | None = None) -> None:
+        v = _vectors("velocities", velocities, self.n)
+        w = self._core.omega if omegas is None else _vectors("omegas", omegas, self.n)
+        self._core.set_velocities(v, w)
+
+    # -- observables ------------------------------------------------------------------
+    def kinetic_energy(self) -> tuple[float, float]:
+        """(translational, rotational) kinetic energy, J."""
+        return self._core.kinetic_energy()
+
+    def elastic_energy(self) -> tuple[float, float]:
+        """(normal Hertz 2/5 kn sqrt(Reff) delta^5/2, tangential spring) energy, J."""
+        return self._core.elastic_energy()
+
+    def potential_energy(self) -> float:
+        return self._core.potential_energy()
+
+    def momentum(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(linear, orbital angular, spin angular) momentum about the origin."""
+        return self._core.momentum()
+
+    def contact_count(self) -> int:
+        return self._core.contact_count()
+
+    def snapshot(self) -> dict:
+        """The full dynamical state (a checkpoint) as a dict of numpy arrays."""
+        return self._core.snapshot()
+
+    def restore(self, state: dict) -> None:
+        """Continue from a :meth:`snapshot` of a system built from the same input."""
+        self._core.restore(state)
