@@ -170,6 +170,12 @@ class System:
     smallest grain, with the material ``(young, poisson)`` if given, else Young's modulus
     inferred from the self-contact ``kn`` of the first species through eq. 2.5 with the
     thesis steel's Poisson ratio 0.293.
+
+    ``convention="lammps"`` reproduces LAMMPS' legacy ``gran/hertz/history`` for
+    side-by-side runs: tangential force of grain pairs at ``R`` instead of ``R - delta/2``
+    (which breaks conservation of angular momentum, thesis sec. 2.2.1) and the shear history
+    projected onto the tangent plane after its increment instead of turned with its length
+    kept. ``force`` holds contact forces only; gravity enters the integrator directly.
     """
 
     positions: np.ndarray
@@ -192,6 +198,7 @@ class System:
     max_initial_overlap: float = 0.02
     rebuild: str = "auto"
     clip_attraction: bool = False
+    convention: str = "granrust"
     _core: _core.System = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -207,6 +214,8 @@ class System:
         masses = self._masses(radii, n)
         table = _pair_table(self.contacts, n_species)
         self.resolved_dt = self._resolve_dt(radii, masses, table)
+        if self.convention not in ("granrust", "lammps"):
+            raise SceneError(f"convention = {self.convention!r}: expected 'granrust' or 'lammps'")
         if self.rebuild not in ("auto", "always"):
             raise SceneError(f"rebuild = {self.rebuild!r}: expected 'auto' or 'always'")
         lo, hi = self._resolve_domain(pos, radii)
@@ -216,7 +225,7 @@ class System:
             [w.to_dict(self.clip_attraction) for w in self.walls],
             tuple(map(float, self.gravity)), lo, hi, tuple(map(bool, self.periodic)), self.resolved_dt,
             skin=self.skin, threads=self.threads, max_initial_overlap=self.max_initial_overlap,
-            rebuild_every_step=self.rebuild == "always",
+            rebuild_every_step=self.rebuild == "always", lammps_legacy=self.convention == "lammps",
         )
 
     def _masses(self, radii: np.ndarray, n: int) -> np.ndarray:

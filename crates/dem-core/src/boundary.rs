@@ -19,13 +19,19 @@ impl Domain {
     }
 
     /// Minimum-image separation along periodic axes (valid when each periodic length is
-    /// at least twice the interaction range, which the system checks).
-    #[inline]
+    /// at least twice the interaction range, which the system checks). Positions are wrapped
+    /// at every neighbour build and move less than half a skin between builds, so one
+    /// conditional shift suffices (a call to `round` costs a tenth of a step).
+    #[inline(always)]
     pub fn minimum_image(&self, mut d: Vec3) -> Vec3 {
         for a in 0..3 {
             if self.periodic[a] {
                 let l = self.hi[a] - self.lo[a];
-                d[a] -= l * (d[a] / l).round();
+                if d[a] > 0.5 * l {
+                    d[a] -= l;
+                } else if d[a] < -0.5 * l {
+                    d[a] += l;
+                }
             }
         }
         d

@@ -93,7 +93,7 @@ impl System {
         p.force.clone_from(&s.force);
         p.torque.clone_from(&s.torque);
         self.reference.clone_from(&s.reference);
-        self.list = PairList::from_pairs(s.pairs.clone(), s.shear.clone(), n);
+        self.list = PairList { pairs: s.pairs.clone(), shear: s.shear.clone() };
         self.wall_shear.clone_from(&s.wall_shear);
         self.step = s.step;
         self.builds = s.builds;

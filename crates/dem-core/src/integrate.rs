@@ -22,8 +22,10 @@ pub enum Fault {
     Escaped { axis: usize },
 }
 
+/// `force` holds contact forces only; gravity enters the kicks directly.
+///
 /// First half kick and drift of free grains (bodies move their own members).
-pub fn kick_drift(parts: &mut Particles, reference: &[Vec3], domain: &Domain, dt: f64) -> DriftReport {
+pub fn kick_drift(parts: &mut Particles, reference: &[Vec3], domain: &Domain, gravity: &Vec3, dt: f64) -> DriftReport {
     let half = 0.5 * dt;
     let Particles { position, velocity, omega, radius, mass, body, force, torque, .. } = parts;
     let (radius, mass, body, force, torque) = (&*radius, &*mass, &*body, &*force, &*torque);
@@ -36,7 +38,7 @@ pub fn kick_drift(parts: &mut Particles, reference: &[Vec3], domain: &Domain, dt
         .map(|(i, ((x, v), w))| {
             if body[i] == NO_BODY {
                 let inv_m = 1.0 / mass[i];
-                *v += force[i] * (half * inv_m);
+                *v += (force[i] * inv_m + gravity) * half;
                 *w += torque[i] * (half * inv_m / (0.4 * radius[i] * radius[i]));
                 *x += *v * dt;
             }
@@ -60,7 +62,7 @@ fn first_of<T>(a: Option<(usize, T)>, b: Option<(usize, T)>) -> Option<(usize, T
 }
 
 /// Second half kick of free grains; returns the first particle whose force or torque is not finite.
-pub fn kick(parts: &mut Particles, dt: f64) -> Option<usize> {
+pub fn kick(parts: &mut Particles, gravity: &Vec3, dt: f64) -> Option<usize> {
     let half = 0.5 * dt;
     let Particles { velocity, omega, radius, mass, body, force, torque, .. } = parts;
     let (radius, mass, body, force, torque) = (&*radius, &*mass, &*body, &*force, &*torque);
@@ -72,7 +74,7 @@ pub fn kick(parts: &mut Particles, dt: f64) -> Option<usize> {
         .filter_map(|(i, (v, w))| {
             if body[i] == NO_BODY {
                 let inv_m = 1.0 / mass[i];
-                *v += force[i] * (half * inv_m);
+                *v += (force[i] * inv_m + gravity) * half;
                 *w += torque[i] * (half * inv_m / (0.4 * radius[i] * radius[i]));
             }
             let finite = force[i].iter().chain(torque[i].iter()).all(|c| c.is_finite());

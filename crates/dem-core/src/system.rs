@@ -1,9 +1,11 @@
 //! The system: state, parameters, neighbour structures and the step loop.
 
+use std::time::Instant;
+
 use rayon::ThreadPool;
 
 use crate::boundary::Domain;
-use crate::contact::{pair_forces, MindlinHistory, NoFriction, PairBuffers};
+use crate::contact::{pair_forces, MindlinHistory, MindlinProjected, NoFriction, PairBuffers};
 use crate::error::{require_positive, DemError, Result};
 use crate::integrate::{self, Fault};
 use crate::neighbor::{CellGrid, PairList};
@@ -19,6 +21,28 @@ pub enum RebuildPolicy {
     Auto,
     /// Every step (a reference for tests of the history bookkeeping).
     EveryStep,
+}
+
+/// How closely the contact law follows LAMMPS' legacy `gran/hertz/history`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Convention {
+    /// granrust: tangential force of sphere pairs at `R - delta/2` (thesis sec. 2.2.1),
+    /// shear history turned into the tangent plane keeping its length.
+    #[default]
+    Granrust,
+    /// LAMMPS' legacy pair style: tangential force at `R` (which does not conserve angular
+    /// momentum), history projected after its increment. For side-by-side comparisons.
+    LammpsLegacy,
+}
+
+/// Wall-clock seconds spent per stage of the step (a profile that costs a few clock reads
+/// per step).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StageTimes {
+    pub integrate: f64,
+    pub neighbour: f64,
+    pub pairs: f64,
+    pub walls: f64,
 }
 
 /// Everything needed to build a [`System`]. Per-particle arrays are in tag order.
@@ -42,6 +66,7 @@ pub struct SystemConfig {
     /// Largest initial overlap accepted, as a fraction of the smaller radius.
     pub max_initial_overlap: f64,
     pub rebuild: RebuildPolicy,
+    pub convention: Convention,
     /// Time at step 0.
     pub start_time: f64,
 }
@@ -68,10 +93,12 @@ pub struct System {
     pub(crate) reference: Vec<Vec3>,
     buffers: PairBuffers,
     friction: bool,
+    convention: Convention,
     rebuild: RebuildPolicy,
     pub(crate) builds: u64,
     stable_dt: f64,
-    pool: ThreadPool,
+    times: StageTimes,
+    pool: std::sync::Arc<ThreadPool>,
 }
 
 impl System {
@@ -120,10 +147,12 @@ impl System {
             reference: Vec::new(),
             buffers: PairBuffers::default(),
             friction,
+            convention: cfg.convention,
             rebuild: cfg.rebuild,
             builds: 0,
             stable_dt,
-            pool,
+            times: StageTimes::default(),
+            pool: std::sync::Arc::new(pool),
         };
         system.rebuild_neighbours();
         system.check_initial_overlaps(cfg.max_initial_overlap)?;
@@ -187,6 +216,13 @@ impl System {
     /// of this call (the dynamics are deterministic), and the error says which step and
     /// which particle (by tag) failed.
     pub fn run(&mut self, n: u64) -> Result<()> {
+        // One hand-over to the worker pool per call: entering the pool for every pass
+        // costs two context switches each time.
+        let pool = std::sync::Arc::clone(&self.pool);
+        pool.install(|| self.run_steps(n))
+    }
+
+    fn run_steps(&mut self, n: u64) -> Result<()> {
         let backup = self.snapshot();
         let start = self.step;
         for _ in 0..n {
@@ -202,10 +238,18 @@ impl System {
         Ok(())
     }
 
+    /// Wall-clock seconds spent in each stage of the step so far.
+    pub fn stage_times(&self) -> StageTimes {
+        self.times
+    }
+
     /// One velocity-Verlet step.
     fn advance(&mut self) -> Result<()> {
         let dt = self.dt;
-        let report = self.pool.install(|| integrate::kick_drift(&mut self.parts, &self.reference, &self.domain, dt));
+        let clock = Instant::now();
+        let report = integrate::kick_drift(&mut self.parts, &self.reference, &self.domain, &self.gravity, dt);
+        let drifted = Instant::now();
+        self.times.integrate += (drifted - clock).as_secs_f64();
         self.step += 1;
         if let Some((i, fault)) = report.bad {
             let particle = self.parts.tag[i] as usize;
@@ -220,8 +264,13 @@ impl System {
         if self.rebuild == RebuildPolicy::EveryStep || report.max_displacement2 > half_skin * half_skin {
             self.rebuild_neighbours();
         }
+        let rebuilt = Instant::now();
+        self.times.neighbour += (rebuilt - drifted).as_secs_f64();
         self.compute_forces(dt);
-        if let Some(i) = self.pool.install(|| integrate::kick(&mut self.parts, dt)) {
+        let forced = Instant::now();
+        let kicked = integrate::kick(&mut self.parts, &self.gravity, dt);
+        self.times.integrate += forced.elapsed().as_secs_f64();
+        if let Some(i) = kicked {
             return Err(DemError::Diverged { step: self.step, particle: self.parts.tag[i] as usize, quantity: "force" });
         }
         Ok(())
@@ -231,16 +280,23 @@ impl System {
     /// which tangential histories are incremented (0 at set-up).
     fn compute_forces(&mut self, shear_dt: f64) {
         let t = self.time();
-        let Self { parts, domain, table, walls, wall_shear, list, buffers, gravity, pool, friction, .. } = self;
+        let Self { parts, domain, table, walls, wall_shear, list, buffers, pool, friction, times, convention, .. } = self;
         pool.install(|| {
-            if *friction {
-                pair_forces::<MindlinHistory>(parts, domain, table, list, buffers, gravity, shear_dt);
-            } else {
-                pair_forces::<NoFriction>(parts, domain, table, list, buffers, gravity, shear_dt);
+            let start = Instant::now();
+            match (*friction, *convention) {
+                (false, Convention::Granrust) => pair_forces::<NoFriction>(parts, domain, table, list, buffers, 0.5, shear_dt),
+                (false, Convention::LammpsLegacy) => pair_forces::<NoFriction>(parts, domain, table, list, buffers, 0.0, shear_dt),
+                (true, Convention::Granrust) => pair_forces::<MindlinHistory>(parts, domain, table, list, buffers, 0.5, shear_dt),
+                (true, Convention::LammpsLegacy) => {
+                    pair_forces::<MindlinProjected>(parts, domain, table, list, buffers, 0.0, shear_dt)
+                }
             }
+            let paired = Instant::now();
+            times.pairs += (paired - start).as_secs_f64();
             for (wall, shear) in walls.iter().zip(wall_shear.iter_mut()) {
                 wall_forces(wall, t, parts, shear, shear_dt);
             }
+            times.walls += paired.elapsed().as_secs_f64();
         });
     }
 

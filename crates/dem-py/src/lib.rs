@@ -8,7 +8,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2}
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use dem_core::{Domain, RebuildPolicy, System, SystemConfig, Vec3};
+use dem_core::{Convention, Domain, RebuildPolicy, System, SystemConfig, Vec3};
 
 use convert::{pair_table, snapshot_from_dict, snapshot_to_dict, vec3_rows, vectors_to_array, wall_from_dict};
 use errors::to_py;
@@ -25,7 +25,7 @@ struct PySystem {
 #[pymethods]
 impl PySystem {
     #[new]
-    #[pyo3(signature = (position, velocity, omega, radius, mass, species, pair_params, clip_attraction, walls, gravity, lo, hi, periodic, dt, skin=None, threads=0, max_initial_overlap=dem_core::DEFAULT_MAX_INITIAL_OVERLAP, rebuild_every_step=false, start_time=0.0))]
+    #[pyo3(signature = (position, velocity, omega, radius, mass, species, pair_params, clip_attraction, walls, gravity, lo, hi, periodic, dt, skin=None, threads=0, max_initial_overlap=dem_core::DEFAULT_MAX_INITIAL_OVERLAP, rebuild_every_step=false, start_time=0.0, lammps_legacy=false))]
     fn new(
         position: PyReadonlyArray2<'_, f64>,
         velocity: PyReadonlyArray2<'_, f64>,
@@ -46,6 +46,7 @@ impl PySystem {
         max_initial_overlap: f64,
         rebuild_every_step: bool,
         start_time: f64,
+        lammps_legacy: bool,
     ) -> PyResult<Self> {
         let species: Vec<u16> = species
             .as_array()
@@ -72,6 +73,7 @@ impl PySystem {
             threads,
             max_initial_overlap,
             rebuild: if rebuild_every_step { RebuildPolicy::EveryStep } else { RebuildPolicy::Auto },
+            convention: if lammps_legacy { Convention::LammpsLegacy } else { Convention::Granrust },
             start_time,
         };
         Ok(Self { inner: System::new(cfg).map_err(to_py)? })
@@ -185,6 +187,12 @@ impl PySystem {
         let a = |v: Vec3| v.as_slice().to_vec().into_pyarray(py);
         (a(m.linear), a(m.orbital), a(m.spin))
     }
+    /// Wall-clock seconds per stage of the step: integrate, neighbour, pairs, walls.
+    fn stage_times(&self) -> std::collections::HashMap<&'static str, f64> {
+        let t = self.inner.stage_times();
+        [("integrate", t.integrate), ("neighbour", t.neighbour), ("pairs", t.pairs), ("walls", t.walls)].into_iter().collect()
+    }
+
     /// Number of sphere-sphere contacts (overlap > 0).
     fn contact_count(&self) -> usize {
         self.inner.contact_count()

@@ -102,8 +102,8 @@ def classify_regimes(slope: SlopeCurve, min_decades: float = 0.3) -> list[Regime
 
     Runs spanning fewer than ``min_decades`` decades (a slope passing through a class
     on its way elsewhere, or noise) are absorbed into the neighbouring run whose mean
-    slope is closest, until none is left; the first and last runs are kept if they are
-    the only ones.
+    slope is closest, the merged run taking the regime of its mean slope, until none is
+    left (or a single run remains).
     """
     t, a = np.asarray(slope.t), np.asarray(slope.alpha)
     if t.size == 0:
@@ -132,7 +132,7 @@ def classify_regimes(slope: SlopeCurve, min_decades: float = 0.3) -> list[Regime
         cands = [k for k in (j - 1, j + 1) if 0 <= k < len(runs)]
         k = min(cands, key=lambda c: abs(float(np.mean(a[runs[c][0] : runs[c][1]])) - mean_j))
         lo_i, hi_i = min(runs[j][0], runs[k][0]), max(runs[j][1], runs[k][1])
-        label = labels[k]
+        label = regime_of(float(np.mean(a[lo_i:hi_i])))
         keep = min(j, k)
         runs[keep] = [lo_i, hi_i]
         labels[keep] = label

@@ -277,13 +277,28 @@ class OUProcess:
 
     def msd(self, t: ArrayLike, c: Union[int, ArrayLike, None] = 0) -> np.ndarray:
         """Mean squared displacement of ``θ(t) = ∫₀^t c·X dt'`` in the stationary state, eq. (2.2):
-        ``⟨Δθ²(t)⟩ = 2 ∫₀^t (t−s) C(s) ds = 2 cᵀ [∫₀^t (t−s) e^{−As} ds] σ c``."""
+        ``⟨Δθ²(t)⟩ = 2 ∫₀^t (t−s) C(s) ds = 2 cᵀ [∫₀^t (t−s) e^{−As} ds] σ c``.
+
+        The matrix integral is ``V diag(t² φ(λt)) V⁻¹`` with ``φ(z) = (z − 1 + e^{−z})/z²``
+        (series for small z) when A is well diagonalisable, else the exponential of a block
+        matrix; both are free of cancellation at small t and of overflow at large t."""
         t = _as_times(t)
         if np.any(t < 0):
             raise ModelError("t must be non-negative for the MSD")
         vec = _readout(c, self.dim)
-        J = self._double_integral(t)
-        return 2.0 * np.einsum("i,...ij,jk,k->...", vec, J, self.covariance, vec)
+        eig = self._eig
+        if eig is None:
+            J = self._double_integral(t)
+            return 2.0 * np.einsum("i,...ij,jk,k->...", vec, J, self.covariance, vec)
+        ev, V, Vinv = eig
+        z = np.multiply.outer(t.reshape(-1), ev)
+        small = np.abs(z) < 1e-3
+        zs = np.where(small, 1.0, z)
+        phi = np.where(small, 0.5 - z / 6 + z**2 / 24, (zs + np.expm1(-zs)) / zs**2)
+        left = vec @ V  # cᵀ V
+        right = Vinv @ (self.covariance @ vec)  # V⁻¹ σ c
+        out = 2.0 * np.real((phi * (left * right)[None, :]).sum(axis=1)) * t.reshape(-1) ** 2
+        return out.reshape(t.shape)
 
     def diffusion_coefficient(self, c: Union[int, ArrayLike, None] = 0) -> float:
         """``lim MSD/(2t) = cᵀ A^{-1} σ c = π S(0)`` for the integral of ``c·X``."""

@@ -5,5 +5,5 @@ mod pairs;
 mod tangential;
 
 pub use hertz::{elastic_energy, hertz_mindlin, ContactGeometry, ContactOutput, Kinematics};
-pub use pairs::{pair_forces, PairBuffers};
-pub use tangential::{MindlinHistory, NoFriction, Tangential};
+pub use pairs::{pair_forces, PairBuffers, PairContact};
+pub use tangential::{MindlinHistory, MindlinProjected, NoFriction, Tangential};

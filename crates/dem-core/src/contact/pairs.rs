@@ -1,6 +1,7 @@
-//! The pass over particle pairs: forces into per-pair buffers in parallel, then a
-//! per-particle reduction in a fixed order (no atomics, bitwise identical for any
-//! thread count).
+//! The pass over particle pairs. Pairs are evaluated in parallel in fixed-size chunks,
+//! each chunk collecting only its touching pairs; the contacts are then added to the
+//! particles in pair order. The chunking does not depend on the thread count, so the sums
+//! are bitwise identical for any number of threads, without atomics.
 
 use rayon::prelude::*;
 
@@ -10,109 +11,113 @@ use crate::neighbor::PairList;
 use crate::species::PairTable;
 use crate::state::{Particles, Vec3};
 
-const MIN_LEN: usize = 1024;
+/// Pairs per chunk of the parallel pass (fixed: the order of the sums depends on it).
+const CHUNK: usize = 2048;
 
-/// Per-pair scratch: the force on the first member, and the torques on both members
-/// (left empty for frictionless scenes).
-#[derive(Debug, Clone, Default)]
-pub struct PairBuffers {
-    pub force: Vec<Vec3>,
-    pub torque: Vec<[Vec3; 2]>,
+/// One touching pair: force on `i` (the force on `j` is its opposite) and both torques.
+#[derive(Debug, Clone, Copy)]
+pub struct PairContact {
+    pub i: u32,
+    pub j: u32,
+    pub force: Vec3,
+    pub torque: [Vec3; 2],
 }
 
-/// Contact forces of all pairs in `list`, summed into `parts.force`/`parts.torque`
-/// together with gravity (the arrays are overwritten). `dt` is the shear increment time
-/// (zero during set-up, as LAMMPS does, so that a first evaluation leaves history alone).
+/// Scratch of the pair pass: the touching pairs of each chunk, reused between steps.
+#[derive(Debug, Clone, Default)]
+pub struct PairBuffers {
+    chunks: Vec<Vec<PairContact>>,
+}
+
+impl PairBuffers {
+    /// The touching pairs of the last pass, in pair order.
+    pub fn contacts(&self) -> impl Iterator<Item = &PairContact> {
+        self.chunks.iter().flatten()
+    }
+}
+
+/// Contact forces of all pairs in `list` into `parts.force`/`parts.torque` (overwritten).
+/// `arm_factor` places the contact point at `R - arm_factor delta` (0.5: the middle of
+/// the overlap; 0: LAMMPS' legacy surface rule). `dt` is the shear increment time (zero during set-up, as LAMMPS does, so that a first
+/// evaluation leaves the history alone).
 pub fn pair_forces<T: Tangential>(
     parts: &mut Particles,
     domain: &Domain,
     table: &PairTable,
     list: &mut PairList,
     buffers: &mut PairBuffers,
-    gravity: &Vec3,
+    arm_factor: f64,
     dt: f64,
 ) {
-    let npairs = list.pairs.len();
-    buffers.force.resize(npairs, Vec3::zeros());
-    if T::ACTIVE {
-        buffers.torque.resize(npairs, [Vec3::zeros(); 2]);
-    }
     let p = &*parts;
-    let evaluate = |pair: &[u32; 2], shear: &mut Vec3| -> (Vec3, [Vec3; 2]) {
-        let (i, j) = (pair[0] as usize, pair[1] as usize);
-        let d = domain.minimum_image(p.position[i] - p.position[j]);
-        let dist2 = d.norm_squared();
-        let (ri, rj) = (p.radius[i], p.radius[j]);
-        let sum = ri + rj;
-        if dist2 >= sum * sum {
-            if T::ACTIVE {
-                *shear = Vec3::zeros();
+    buffers.chunks.resize_with(list.pairs.len().div_ceil(CHUNK), Vec::new);
+    list.pairs
+        .par_chunks(CHUNK)
+        .zip(list.shear.par_chunks_mut(CHUNK))
+        .zip(buffers.chunks.par_iter_mut())
+        .for_each(|((pairs, shears), out)| {
+            out.clear();
+            for (pair, shear) in pairs.iter().zip(shears.iter_mut()) {
+                if let Some(c) = evaluate::<T>(p, domain, table, pair, shear, arm_factor, dt) {
+                    out.push(c);
+                }
             }
-            return (Vec3::zeros(), [Vec3::zeros(); 2]);
-        }
-        let dist = dist2.sqrt();
-        let delta = sum - dist;
-        let (mi, mj) = (p.mass[i], p.mass[j]);
-        let geometry = ContactGeometry {
-            normal: d / dist,
-            delta,
-            reff: ri * rj / sum,
-            meff: mi * mj / (mi + mj),
-            arm_i: ri - 0.5 * delta,
-            arm_j: rj - 0.5 * delta,
-        };
-        let kin = Kinematics { v_i: p.velocity[i], omega_i: p.omega[i], v_j: p.velocity[j], omega_j: p.omega[j] };
-        let params = table.get(p.species[i] as usize, p.species[j] as usize);
-        let out = hertz_mindlin::<T>(params, &geometry, &kin, shear, dt);
-        (out.force, [out.torque_i, out.torque_j])
-    };
-    if T::ACTIVE {
-        list.pairs
-            .par_iter()
-            .zip(list.shear.par_iter_mut())
-            .zip(buffers.force.par_iter_mut().zip(buffers.torque.par_iter_mut()))
-            .with_min_len(MIN_LEN)
-            .for_each(|((pair, shear), (f, t))| {
-                (*f, *t) = evaluate(pair, shear);
-            });
-    } else {
-        list.pairs
-            .par_iter()
-            .zip(list.shear.par_iter_mut())
-            .zip(buffers.force.par_iter_mut())
-            .with_min_len(MIN_LEN)
-            .for_each(|((pair, shear), f)| {
-                *f = evaluate(pair, shear).0;
-            });
-    }
-    reduce::<T>(parts, list, buffers, gravity);
+        });
+    scatter::<T>(parts, buffers);
 }
 
-/// Sum the per-pair buffers into each particle in pair order, plus gravity.
-fn reduce<T: Tangential>(parts: &mut Particles, list: &PairList, buffers: &PairBuffers, gravity: &Vec3) {
-    let Particles { mass, force, torque, .. } = parts;
-    let mass = &*mass;
-    force
-        .par_iter_mut()
-        .zip(torque.par_iter_mut())
-        .enumerate()
-        .with_min_len(MIN_LEN)
-        .for_each(|(i, (f, t))| {
-            let mut fi = Vec3::zeros();
-            let mut ti = Vec3::zeros();
-            for k in list.first[i] as usize..list.first[i + 1] as usize {
-                fi += buffers.force[k];
-                if T::ACTIVE {
-                    ti += buffers.torque[k][0];
-                }
-            }
-            for &k in &list.second_pairs[list.second_start[i] as usize..list.second_start[i + 1] as usize] {
-                fi -= buffers.force[k as usize];
-                if T::ACTIVE {
-                    ti += buffers.torque[k as usize][1];
-                }
-            }
-            *f = fi + gravity * mass[i];
-            *t = ti;
-        });
+#[inline(always)]
+fn evaluate<T: Tangential>(
+    p: &Particles,
+    domain: &Domain,
+    table: &PairTable,
+    pair: &[u32; 2],
+    shear: &mut Vec3,
+    arm_factor: f64,
+    dt: f64,
+) -> Option<PairContact> {
+    let (i, j) = (pair[0] as usize, pair[1] as usize);
+    let d = domain.minimum_image(p.position[i] - p.position[j]);
+    let dist2 = d.norm_squared();
+    let (ri, rj) = (p.radius[i], p.radius[j]);
+    let sum = ri + rj;
+    if dist2 >= sum * sum {
+        // Separated: the contact's history ends (written only if there was one).
+        if T::ACTIVE && *shear != Vec3::zeros() {
+            *shear = Vec3::zeros();
+        }
+        return None;
+    }
+    let dist = dist2.sqrt();
+    let delta = sum - dist;
+    let (mi, mj) = (p.mass[i], p.mass[j]);
+    let geometry = ContactGeometry {
+        normal: d / dist,
+        delta,
+        reff: ri * rj / sum,
+        meff: mi * mj / (mi + mj),
+        arm_i: ri - arm_factor * delta,
+        arm_j: rj - arm_factor * delta,
+    };
+    let kin = Kinematics { v_i: p.velocity[i], omega_i: p.omega[i], v_j: p.velocity[j], omega_j: p.omega[j] };
+    let params = table.get(p.species[i] as usize, p.species[j] as usize);
+    let out = hertz_mindlin::<T>(params, &geometry, &kin, shear, dt);
+    Some(PairContact { i: pair[0], j: pair[1], force: out.force, torque: [out.torque_i, out.torque_j] })
+}
+
+/// Add the contacts to the particles in pair order.
+fn scatter<T: Tangential>(parts: &mut Particles, buffers: &PairBuffers) {
+    parts.force.fill(Vec3::zeros());
+    if T::ACTIVE {
+        parts.torque.fill(Vec3::zeros());
+    }
+    for c in buffers.contacts() {
+        let (i, j) = (c.i as usize, c.j as usize);
+        parts.force[i] += c.force;
+        parts.force[j] -= c.force;
+        if T::ACTIVE {
+            parts.torque[i] += c.torque[0];
+            parts.torque[j] += c.torque[1];
+        }
+    }
 }

@@ -63,16 +63,48 @@ impl Tangential for MindlinHistory {
     ) -> Vec3 {
         rotate_into_tangent_plane(shear, normal);
         *shear += vt * dt;
-        let damping = vt * (meff * p.gamma_t);
-        let mut ft = -(*shear * p.kt + damping) * poly;
-        let cap = p.mu * normal_force.abs();
-        let ft2 = ft.norm_squared();
-        if ft2 > cap * cap {
-            ft *= cap / ft2.sqrt();
-            *shear = if p.kt > 0.0 { -(ft / poly + damping) / p.kt } else { Vec3::zeros() };
-        }
-        ft
+        coulomb_cap(p, shear, vt, poly, meff, normal_force)
     }
+}
+
+/// The same Mindlin law with LAMMPS' legacy history update: the increment `v_t dt` is
+/// added first and the normal component is then projected out (shortening the history a
+/// little as the contact rolls). Selected for side-by-side runs with LAMMPS.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct MindlinProjected;
+
+impl Tangential for MindlinProjected {
+    const ACTIVE: bool = true;
+
+    #[inline(always)]
+    fn force(
+        p: &ContactParams,
+        shear: &mut Vec3,
+        normal: &Vec3,
+        vt: &Vec3,
+        poly: f64,
+        meff: f64,
+        normal_force: f64,
+        dt: f64,
+    ) -> Vec3 {
+        *shear += vt * dt;
+        *shear -= normal * shear.dot(normal);
+        coulomb_cap(p, shear, vt, poly, meff, normal_force)
+    }
+}
+
+/// Spring + damping force, capped at `mu |F_n|` with the spring reset to the capped force.
+#[inline(always)]
+fn coulomb_cap(p: &ContactParams, shear: &mut Vec3, vt: &Vec3, poly: f64, meff: f64, normal_force: f64) -> Vec3 {
+    let damping = vt * (meff * p.gamma_t);
+    let mut ft = -(*shear * p.kt + damping) * poly;
+    let cap = p.mu * normal_force.abs();
+    let ft2 = ft.norm_squared();
+    if ft2 > cap * cap {
+        ft *= cap / ft2.sqrt();
+        *shear = if p.kt > 0.0 { -(ft / poly + damping) / p.kt } else { Vec3::zeros() };
+    }
+    ft
 }
 
 /// Remove the normal component of `s` and restore its length.

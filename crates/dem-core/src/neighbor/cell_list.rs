@@ -13,6 +13,10 @@ pub struct CellGrid {
     inv_size: Vec3,
     pub dims: [usize; 3],
     periodic: [bool; 3],
+    /// Compressed rows of the distinct cells around each cell (itself included), in
+    /// increasing order: visiting them in that order visits particles in slot order.
+    around_start: Vec<u32>,
+    around: Vec<u32>,
 }
 
 impl CellGrid {
@@ -23,12 +27,16 @@ impl CellGrid {
         loop {
             let dims = Self::dims_for(&len, size);
             if dims.iter().product::<usize>() <= MAX_CELLS_PER_PARTICLE * n_particles.max(16) {
-                return Self {
+                let mut grid = Self {
                     lo: domain.lo,
                     inv_size: Vec3::new(dims[0] as f64 / len[0], dims[1] as f64 / len[1], dims[2] as f64 / len[2]),
                     dims,
                     periodic: domain.periodic,
+                    around_start: vec![0],
+                    around: Vec::new(),
                 };
+                grid.tabulate_neighbourhoods();
+                return grid;
             }
             size *= 1.25;
         }
@@ -61,8 +69,28 @@ impl CellGrid {
         self.linear(self.coords(x))
     }
 
+    /// The distinct cells adjacent to (and including) cell `cell`, in increasing order.
+    #[inline]
+    pub fn around(&self, cell: usize) -> &[u32] {
+        &self.around[self.around_start[cell] as usize..self.around_start[cell + 1] as usize]
+    }
+
+    fn tabulate_neighbourhoods(&mut self) {
+        let mut cells = Vec::with_capacity(27);
+        for z in 0..self.dims[2] {
+            for y in 0..self.dims[1] {
+                for x in 0..self.dims[0] {
+                    self.neighbourhood([x, y, z], &mut cells);
+                    cells.sort_unstable();
+                    self.around.extend(cells.iter().map(|&c| c as u32));
+                    self.around_start.push(self.around.len() as u32);
+                }
+            }
+        }
+    }
+
     /// The distinct cells adjacent to (and including) `c`, periodic images folded in.
-    pub fn neighbourhood(&self, c: [usize; 3], out: &mut Vec<usize>) {
+    fn neighbourhood(&self, c: [usize; 3], out: &mut Vec<usize>) {
         out.clear();
         let axis = |a: usize| -> Vec<usize> {
             let d = self.dims[a] as isize;

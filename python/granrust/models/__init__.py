@@ -1,0 +1,65 @@
+"""Stochastic models of slow variables (thesis app. B, secs. 1.3–1.4, 3.2, chapters 4–6).
+
+Pure numpy/scipy, independent of the DEM kernel. Spectral convention: see
+:mod:`granrust.models.ou` (eq. 3.9, f in Hz, ``∫₀^∞ S df = ⟨x²⟩/4π``, ``MSD/t → 2π S(0)``).
+"""
+from __future__ import annotations
+
+from .collective import TracerModel, TwoOU, caged_drift_model, itinerant_oscillator, psd_stationary_points
+from .errors import FitError, ModelError, UnstableDriftError
+from .fit import FitReport, fit_tracer, fit_two_ou, log_bin_spectrum
+from .langevin import (
+    GranularBrownian,
+    fdr_response,
+    gas_drag,
+    gle_entropy_production,
+    gle_exponential,
+    langevin,
+    two_variable_entropy_production,
+    two_variable_tracer,
+)
+from .lattice import (
+    GranularLattice,
+    harmonic_lattice,
+    inverse_participation_ratio,
+    ipr_density,
+    lattice_correlation_length,
+    quasi_toeplitz_eigenpairs,
+    toeplitz_eigenpairs,
+)
+from .oscillator import (
+    OscillatorFit,
+    fit_kinetic_energy,
+    frequency_from_strength,
+    kinetic_energy,
+    mean_square_velocity,
+    peak_condition,
+    peak_frequency,
+    shaker_strength,
+    stationary_response,
+)
+from .ou import OUPath, OUProcess, stationary_covariance
+from .ratchet import RatchetRun, StickSlipRatchet, rocked_ratchet
+
+__all__ = [
+    # errors
+    "ModelError", "UnstableDriftError", "FitError",
+    # OU core
+    "OUProcess", "OUPath", "stationary_covariance",
+    # Langevin / GLE (eqs. 1.10-1.28)
+    "langevin", "GranularBrownian", "gas_drag", "gle_exponential", "gle_entropy_production",
+    "two_variable_tracer", "two_variable_entropy_production", "fdr_response",
+    # collective variable and tracer (eqs. 3.5-3.15)
+    "itinerant_oscillator", "caged_drift_model", "TwoOU", "TracerModel", "psd_stationary_points",
+    # fits (table 3.1)
+    "FitReport", "log_bin_spectrum", "fit_two_ou", "fit_tracer",
+    # lattice (chapter 4)
+    "GranularLattice", "toeplitz_eigenpairs", "quasi_toeplitz_eigenpairs",
+    "inverse_participation_ratio", "ipr_density", "lattice_correlation_length", "harmonic_lattice",
+    # ratchets (chapter 5)
+    "StickSlipRatchet", "RatchetRun", "rocked_ratchet",
+    # oscillator (sec. 6.4)
+    "mean_square_velocity", "kinetic_energy", "stationary_response", "peak_frequency",
+    "peak_condition", "shaker_strength", "frequency_from_strength", "OscillatorFit",
+    "fit_kinetic_energy",
+]

@@ -1,0 +1,422 @@
+r"""Granular lattice model of chapter 4 (eqs. 4.1–4.28, appendices C and D).
+
+A velocity field ``v_1 … v_L`` on a 1-D lattice with viscous nearest-neighbour interactions γ,
+boundary baths ``(γ_b, T_1)``, ``(γ_b, T_L)`` and a bulk bath ``(γ_a, T_a)`` (eq. 4.1), i.e. the
+OU process ``V̇ = −A V + B η`` of eq. (4.2) with the tridiagonal ``A`` of eq. (4.3)
+(``α = γ_a/γ``, ``β = γ_b/γ``; NHHP: ``γ_a = 0``; HHP: ``γ_a > 0``).
+
+Random couplings (eq. 4.27) are implemented in the consistent form of eq. (4.28) (SEED-NOTES
+item 6): the bond between sites i and i+1 carries ``γ(1 + ε_i)``, ``ε_i`` uniform in ``[−E, E]``
+for ``i = 1 … L−1`` (``ε_0 = ε_L = 0``), so that every row of ``A`` sums to its bath term.
+
+Since ``A`` is symmetric, the stationary covariance is computed by the eigen-decomposition route
+of eqs. (4.6)–(4.7b) (``scipy.linalg.eigh_tridiagonal``, ``O(L²)`` for the eigenpairs and a few
+``L³`` matrix products), which handles ``L = 2000`` with eigenvalues over five decades; the
+Lyapunov route is available as a cross-check.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Optional
+
+import numpy as np
+import scipy.linalg as sla
+from scipy.optimize import brentq
+
+from .errors import ModelError
+from .ou import OUProcess, SeedLike, as_rng, stationary_covariance
+
+__all__ = [
+    "GranularLattice",
+    "toeplitz_eigenpairs",
+    "quasi_toeplitz_eigenpairs",
+    "inverse_participation_ratio",
+    "ipr_density",
+    "lattice_correlation_length",
+    "harmonic_lattice",
+]
+
+
+def _positive(name: str, value: float) -> float:
+    value = float(value)
+    if not (value > 0 and np.isfinite(value)):
+        raise ModelError(f"{name} must be positive and finite, got {value}")
+    return value
+
+
+def _non_negative(name: str, value: float) -> float:
+    value = float(value)
+    if not (value >= 0 and np.isfinite(value)):
+        raise ModelError(f"{name} must be non-negative and finite, got {value}")
+    return value
+
+
+def lattice_correlation_length(alpha: float) -> float:
+    """Exact asymptotic correlation length of the HHP on the lattice, ``ξ = 1/acosh(1 + α/2)``
+    (the decay of the bulk Green function, SEED-NOTES item 7); its small-α limit is eq. (4.19),
+    ``ξ = α^{-1/2}``."""
+    return 1.0 / np.arccosh(1.0 + 0.5 * _positive("alpha", alpha))
+
+
+def toeplitz_eigenpairs(L: int, gamma: float, alpha: float) -> tuple:
+    """Analytic eigenpairs eq. (4.9) in the Toeplitz case ``β = 1 + α``:
+    ``λ_j = γ(2 + α − 2 cos(jΠ))``, ``S_mj = sqrt(2Π/π) sin(m j Π)``, ``Π = π/(L+1)``.
+    Returns ``(λ, S)`` with eigenvectors in the columns, λ ascending."""
+    L = int(L)
+    if L < 2:
+        raise ModelError(f"L must be >= 2, got {L}")
+    Pi = np.pi / (L + 1)
+    j = np.arange(1, L + 1)
+    lam = gamma * (2.0 + alpha - 2.0 * np.cos(j * Pi))
+    S = np.sqrt(2.0 * Pi / np.pi) * np.sin(np.outer(j, j) * Pi)
+    return lam, S
+
+
+def quasi_toeplitz_eigenpairs(L: int, x: float) -> tuple:
+    """Eigenpairs of ``A'`` of eq. (4.21) (zeros on the diagonal except ``x`` at both corners,
+    ones off the diagonal) from the quasi-Toeplitz equations eq. (4.22).
+
+    In-band eigenvalues ``λ' = 2 cos k_j`` solve ``k_j = (πj + 2φ(k_j))/(L+1)`` with
+    ``φ(k) = k − atan2(sin k, cos k − x)``, the atan2 branch in ``(0, π)`` (SEED-NOTES item 8);
+    eigenvectors ``v_m ∝ sin(mk) − x sin((m−1)k)``. For ``|x| > 1`` two out-of-band eigenvalues
+    ``λ' = z + 1/z`` come from the real roots of ``1 − xz = ∓(z − x) z^L`` near ``z = 1/x``
+    (large-L limit ``λ' → x + 1/x``, sec. 4.2.3), eigenvectors ``v_m ∝ z^m ± z^{L+1−m}``.
+    Returns ``(λ', S)``, λ' descending (so that ``λ = γ(2+α) − γλ'`` ascends).
+    """
+    L = int(L)
+    x = float(x)
+    if L < 3:
+        raise ModelError(f"L must be >= 3, got {L}")
+    if abs(abs(x) - 1.0) < 1e-12:
+        raise ModelError("x = ±1 gives a degenerate band edge; use numpy for it")
+    m = np.arange(1, L + 1)
+
+    def g(k: float, j: int) -> float:
+        return (L - 1) * k + 2.0 * np.arctan2(np.sin(k), np.cos(k) - x) - np.pi * j
+
+    ks = []
+    eps = 1e-13
+    for j in range(1, L + 1):
+        a, b = eps, np.pi - eps
+        ga, gb = g(a, j), g(b, j)
+        if ga * gb < 0:
+            ks.append(brentq(g, a, b, args=(j,), xtol=1e-15, rtol=1e-15, maxiter=200))
+    ks = np.array(ks)
+    lam = list(2.0 * np.cos(ks))
+    vecs = [np.sin(m * k) - x * np.sin((m - 1) * k) for k in ks]
+    if abs(x) > 1.0:
+        for sgn in (+1.0, -1.0):
+            z = 1.0 / x
+            for _ in range(100):
+                h = 1.0 - x * z + sgn * (z - x) * z**L
+                dh = -x + sgn * (z**L + L * (z - x) * z ** (L - 1))
+                step = h / dh
+                z -= step
+                if abs(step) < 1e-16:
+                    break
+            lam.append(z + 1.0 / z)
+            # sign of the mirror term from 1 − xz = −s (z − x) z^L
+            s = -sgn
+            vecs.append(z ** m + s * z ** (L + 1 - m))
+    lam = np.array(lam)
+    S = np.array(vecs).T
+    S = S / np.linalg.norm(S, axis=0)
+    order = np.argsort(-lam)
+    if lam.size != L:
+        raise ModelError(f"found {lam.size} of {L} eigenvalues for x = {x}")
+    return lam[order], S[:, order]
+
+
+def inverse_participation_ratio(S: np.ndarray) -> np.ndarray:
+    """IPR eq. (D.1), ``I = 1/Σ_i ψ_i⁴`` of each normalised column of ``S`` (≈ L for a delocalised
+    state, ≈ 2l for a state localised over l sites)."""
+    S = np.asarray(S, dtype=float)
+    norm = np.sum(S**2, axis=0)
+    return norm**2 / np.sum(S**4, axis=0)
+
+
+def ipr_density(eigenvalues: np.ndarray, ipr: np.ndarray, bins: int | np.ndarray = 50) -> tuple:
+    """IPR density eq. (D.3): the mean IPR of the states whose eigenvalue falls in each bin
+    (``Σ I δ(λ−λ_α) / Σ δ(λ−λ_α)`` on a histogram). Returns ``(bin_centres, D_I)`` with ``nan``
+    in empty bins."""
+    lam = np.asarray(eigenvalues, dtype=float)
+    ipr = np.asarray(ipr, dtype=float)
+    num, edges = np.histogram(lam, bins=bins, weights=ipr)
+    den, _ = np.histogram(lam, bins=edges)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        D = np.where(den > 0, num / np.maximum(den, 1), np.nan)
+    return 0.5 * (edges[1:] + edges[:-1]), D
+
+
+@dataclass(frozen=True, eq=False)
+class GranularLattice:
+    """Granular lattice model eqs. (4.1)–(4.3), optionally with random couplings (eq. 4.27/4.28).
+
+    Parameters: ``L`` sites, interaction ``gamma`` (γ), bulk bath ``gamma_a``, ``Ta``, boundary
+    baths ``gamma_b`` with ``T1`` (site 1) and ``TL`` (site L); ``disorder`` E in ``[0, 1)`` and
+    ``seed`` for the random couplings.
+    """
+
+    L: int
+    gamma: float
+    gamma_a: float
+    gamma_b: float
+    T1: float
+    Ta: float
+    TL: float
+    disorder: float = 0.0
+    seed: SeedLike = None
+
+    def __post_init__(self) -> None:
+        if int(self.L) != self.L or self.L < 2:
+            raise ModelError(f"L must be an integer >= 2, got {self.L}")
+        _positive("gamma", self.gamma)
+        _non_negative("gamma_a", self.gamma_a)
+        _positive("gamma_b", self.gamma_b)
+        for name in ("T1", "Ta", "TL"):
+            _non_negative(name, getattr(self, name))
+        if not 0 <= self.disorder < 1:
+            raise ModelError(f"disorder must be in [0, 1), got {self.disorder}")
+
+    # ----------------------------------------------------------------- matrices
+    @property
+    def alpha(self) -> float:
+        """``α = γ_a/γ``."""
+        return self.gamma_a / self.gamma
+
+    @property
+    def beta(self) -> float:
+        """``β = γ_b/γ``."""
+        return self.gamma_b / self.gamma
+
+    @cached_property
+    def couplings(self) -> np.ndarray:
+        """Bond couplings ``1 + ε_i``, i = 1 … L−1 (eq. 4.28 form of eq. 4.27)."""
+        n = int(self.L) - 1
+        if self.disorder == 0:
+            return np.ones(n)
+        eps = as_rng(self.seed).uniform(-self.disorder, self.disorder, size=n)
+        return 1.0 + eps
+
+    @cached_property
+    def bands(self) -> tuple:
+        """``(diagonal, off-diagonal)`` of the symmetric tridiagonal ``A`` (eq. 4.3 / 4.27)."""
+        L = int(self.L)
+        c = self.couplings
+        bath = np.full(L, float(self.gamma_a))
+        bath[0] = bath[-1] = float(self.gamma_b)
+        diag = bath.copy()
+        diag[:-1] += self.gamma * c
+        diag[1:] += self.gamma * c
+        return diag, -self.gamma * c
+
+    @property
+    def drift(self) -> np.ndarray:
+        """Dense ``A`` (eq. 4.3)."""
+        d, e = self.bands
+        return np.diag(d) + np.diag(e, 1) + np.diag(e, -1)
+
+    @cached_property
+    def noise_variances(self) -> np.ndarray:
+        """``b_n²`` of ``B = diag(b_n)`` (eq. 4.2): ``2γ_b T_1``, ``2γ_a T_a`` (bulk), ``2γ_b T_L``
+        (eq. 4.11 in the Toeplitz case)."""
+        b2 = np.full(int(self.L), 2.0 * self.gamma_a * self.Ta)
+        b2[0] = 2.0 * self.gamma_b * self.T1
+        b2[-1] = 2.0 * self.gamma_b * self.TL
+        return b2
+
+    def process(self) -> OUProcess:
+        """The full OU process (dense; for moderate L)."""
+        return OUProcess(self.drift, np.sqrt(self.noise_variances))
+
+    @cached_property
+    def eigen(self) -> tuple:
+        """``(λ, S)`` of ``A`` (ascending, eigenvectors in columns) by
+        :func:`scipy.linalg.eigh_tridiagonal`; raises if A is not positive definite."""
+        d, e = self.bands
+        lam, S = sla.eigh_tridiagonal(d, e)
+        if lam[0] <= 0:
+            raise ModelError(f"A is not positive definite (lowest eigenvalue {lam[0]:.3g})")
+        return lam, S
+
+    @property
+    def timescales(self) -> np.ndarray:
+        """Relaxation times ``τ_k = 1/λ_k`` (descending), eq. (4.8)."""
+        return 1.0 / self.eigen[0]
+
+    # ----------------------------------------------------------------- covariance
+    def _modal_noise(self) -> np.ndarray:
+        """``(Sᵀ B Bᵀ S)_{jm} = Σ_n S_nj S_nm b_n²``."""
+        _, S = self.eigen
+        b2 = self.noise_variances
+        nz = np.nonzero(b2)[0]
+        if nz.size <= 4:  # NHHP: only the boundary sites are heated
+            Sn = S[nz]
+            return (Sn.T * b2[nz]) @ Sn
+        return (S.T * b2) @ S
+
+    @cached_property
+    def _modal_covariance(self) -> np.ndarray:
+        lam, _ = self.eigen
+        return self._modal_noise() / (lam[:, None] + lam[None, :])
+
+    def covariance(self, method: str = "eigen") -> np.ndarray:
+        """Stationary covariance ``σ_jm = ⟨v_j v_m⟩``: ``method="eigen"`` uses eqs. (4.6)–(4.7b)
+        at ``t = s → ∞``, ``σ = S [ (Sᵀ B Bᵀ S)_{jm}/(λ_j + λ_m) ] Sᵀ``; ``method="lyapunov"``
+        solves eq. (4.5)."""
+        if method == "eigen":
+            _, S = self.eigen
+            sig = S @ self._modal_covariance @ S.T
+            return 0.5 * (sig + sig.T)
+        if method == "lyapunov":
+            return stationary_covariance(self.drift, np.diag(self.noise_variances))
+        raise ModelError(f"method must be 'eigen' or 'lyapunov', got {method!r}")
+
+    @cached_property
+    def _sigma(self) -> np.ndarray:
+        return self.covariance("eigen")
+
+    def temperature_profile(self) -> np.ndarray:
+        """``σ_mm`` (fig. 4.5b)."""
+        return np.diag(self._sigma).copy()
+
+    def spatial_correlation(self, j: Optional[int] = None) -> np.ndarray:
+        """Static spatial correlation eq. (4.4), ``ζ_jm = σ_jm/sqrt(σ_jj σ_mm)``: the full matrix,
+        or row ``j`` (1-based, as in the thesis: ``j=1`` gives ζ_1m) if given."""
+        sig = self._sigma
+        d = np.sqrt(np.diag(sig))
+        if j is None:
+            return sig / np.outer(d, d)
+        if not 1 <= int(j) <= int(self.L):
+            raise ModelError(f"j must be in 1..{self.L}, got {j}")
+        return sig[int(j) - 1] / (d[int(j) - 1] * d)
+
+    def autocorrelation(self, j: int, t: np.ndarray) -> np.ndarray:
+        """Single-site normalised autocorrelation eq. (4.8),
+        ``Γ_j(t) = σ_jj(t)/σ_jj = (1/σ_jj) Σ_k q_jk S_jk e^{−λ_k t}`` with
+        ``q_jk = Σ_l S_jl (SᵀBBᵀS)_{lk}/(λ_l+λ_k)`` (1-based ``j``)."""
+        lam, S = self.eigen
+        j0 = int(j) - 1
+        if not 0 <= j0 < int(self.L):
+            raise ModelError(f"j must be in 1..{self.L}, got {j}")
+        q = S[j0] @ self._modal_covariance  # q_jk
+        w = q * S[j0]
+        t = np.asarray(t, dtype=float)
+        return np.exp(-np.multiply.outer(t, lam)) @ w / self._sigma[j0, j0]
+
+    def correlation_time(self, j: int, level: float = 0.4) -> float:
+        """Time at which ``Γ_j(τ) = level`` (fig. 4.1d uses 0.4), by root finding on eq. (4.8)."""
+        if not 0 < level < 1:
+            raise ModelError(f"level must be in (0, 1), got {level}")
+        lam = self.eigen[0]
+        hi = 1.0 / lam[0]
+        lo = 0.0
+        f = lambda s: float(self.autocorrelation(j, s)) - level  # noqa: E731
+        while f(hi) > 0:
+            hi *= 2.0
+        return brentq(f, lo, hi, xtol=1e-12 * hi)
+
+    # ----------------------------------------------------------------- special cases
+    def toeplitz_eigenpairs(self) -> tuple:
+        """Eq. (4.9), valid when ``β = 1 + α`` and no disorder."""
+        if self.disorder != 0 or not np.isclose(self.beta, 1 + self.alpha, rtol=1e-12):
+            raise ModelError("eq. 4.9 needs the Toeplitz condition gamma_b = gamma + gamma_a and no disorder")
+        return toeplitz_eigenpairs(int(self.L), self.gamma, self.alpha)
+
+    def quasi_toeplitz_eigenpairs(self) -> tuple:
+        """Eigenpairs of A from eq. (4.22): ``λ = γ(2+α) − γλ'`` with ``x = 1 − β + α``."""
+        if self.disorder != 0:
+            raise ModelError("eq. 4.22 needs uniform couplings (disorder = 0)")
+        lp, S = quasi_toeplitz_eigenpairs(int(self.L), 1.0 - self.beta + self.alpha)
+        return self.gamma * (2.0 + self.alpha) - self.gamma * lp, S
+
+    def cooling_covariance(self, t: float, initial: Optional[np.ndarray] = None) -> np.ndarray:
+        """Equal-time covariance in the cooling state (all temperatures off, app. C.4):
+        eq. (C.22) ``σ(t) = e^{−At} σ(0) e^{−At}``; with ``initial=None`` the i.i.d. unit-variance
+        initial condition gives eq. (C.23), ``σ_jm(t) = Σ_n S_jn e^{−2λ_n t} S_mn`` (eq. C.24 in
+        the Toeplitz case)."""
+        lam, S = self.eigen
+        t = float(t)
+        if initial is None:
+            return (S * np.exp(-2.0 * lam * t)) @ S.T
+        P = (S * np.exp(-lam * t)) @ S.T
+        return P @ np.asarray(initial, dtype=float) @ P.T
+
+    def ipr(self) -> tuple:
+        """``(λ, IPR)`` of every eigenvector of A (eq. D.1)."""
+        lam, S = self.eigen
+        return lam, inverse_participation_ratio(S)
+
+    # ----------------------------------------------------------------- simulation
+    def simulate(self, n_steps: int, dt: float, *, seed: SeedLike = None,
+                 v0: Optional[np.ndarray] = None, every: int = 1) -> tuple:
+        """Direct simulation of eqs. (4.1) with exact OU steps in the eigenbasis of A:
+        ``y = Sᵀ v``, ``y_{k+1} = e^{−λΔt} y_k + ξ_k`` with the exact step covariance
+        ``Q_jm = (SᵀBBᵀS)_{jm}(1 − e^{−(λ_j+λ_m)Δt})/(λ_j+λ_m)`` (eq. 4.7b), stable for any Δt.
+        ``v0=None`` starts from the stationary state. Returns ``(t, v)`` keeping every ``every``-th
+        step."""
+        n_steps, every = int(n_steps), int(every)
+        if n_steps < 1 or every < 1:
+            raise ModelError("n_steps and every must be >= 1")
+        dt = _positive("dt", dt)
+        rng = as_rng(seed)
+        lam, S = self.eigen
+        K = self._modal_noise()
+        lsum = lam[:, None] + lam[None, :]
+        Q = K * (-np.expm1(-lsum * dt)) / lsum
+        from .ou import psd_factor_sqrt
+
+        Lq = psd_factor_sqrt(Q)
+        decay = np.exp(-lam * dt)
+        if v0 is None:
+            y = psd_factor_sqrt(self._modal_covariance) @ rng.standard_normal(int(self.L))
+        else:
+            y = S.T @ np.asarray(v0, dtype=float)
+        n_out = n_steps // every + 1
+        out = np.empty((n_out, int(self.L)))
+        out[0] = S @ y
+        k_out = 1
+        block = 256
+        done = 0
+        while done < n_steps:
+            nb = min(block, n_steps - done)
+            noise = rng.standard_normal((nb, int(self.L))) @ Lq.T
+            for i in range(nb):
+                y = decay * y + noise[i]
+                done += 1
+                if done % every == 0:
+                    out[k_out] = S @ y
+                    k_out += 1
+        t = dt * every * np.arange(n_out)
+        return t, out
+
+
+def harmonic_lattice(L: int, gamma: float, gamma_a: float, gamma_b: float, k: float,
+                     T1: float, Ta: float, TL: float) -> OUProcess:
+    """Harmonic extension eq. (C.25): positions and velocities, ``ẋ_i = v_i``,
+    ``v̇_i = −(γ_{a(b)} + 2γ) v_i − 2k x_i + k(x_{i+1} + x_{i−1}) + γ(v_{i+1} + v_{i−1}) +
+    sqrt(2 T γ_{a(b)}) ξ_i``, boundary baths ``(γ_b, T_1)``, ``(γ_b, T_L)`` on sites 1 and L, bulk
+    bath ``(γ_a, T_a)``.
+
+    Eq. (C.25) is taken literally for every site, i.e. with ``x_0 = x_{L+1} = v_0 = v_{L+1} = 0``
+    (the chain is attached to two fixed walls by a spring k and a dashpot γ); with free ends the
+    centre-of-mass position would be a zero mode and the process would have no stationary state.
+    State ordering ``(x_1 … x_L, v_1 … v_L)``.
+    """
+    L = int(L)
+    if L < 2:
+        raise ModelError(f"L must be >= 2, got {L}")
+    gamma, k = _non_negative("gamma", gamma), _positive("k", k)
+    gamma_a, gamma_b = _non_negative("gamma_a", gamma_a), _positive("gamma_b", gamma_b)
+    lap = 2.0 * np.eye(L) - np.eye(L, k=1) - np.eye(L, k=-1)
+    bath = np.full(L, float(gamma_a))
+    bath[0] = bath[-1] = gamma_b
+    A = np.zeros((2 * L, 2 * L))
+    A[:L, L:] = -np.eye(L)
+    A[L:, :L] = k * lap
+    A[L:, L:] = gamma * lap + np.diag(bath)
+    temps = np.full(L, float(Ta))
+    temps[0], temps[-1] = T1, TL
+    B = np.concatenate([np.zeros(L), np.sqrt(2.0 * temps * bath)])
+    return OUProcess(A, B)

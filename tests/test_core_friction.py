@@ -1,0 +1,115 @@
+"""Frictional contact with a plane (issue 2), against rigid-body mechanics with Coulomb friction.
+
+A steel sphere (R = 2 mm) on a plane with the appendix-A wall parameters (mu = 0.5),
+placed at its static Hertz overlap so that the normal force equals the weight from step 0.
+* launched sliding (omega = 0) at v0: decelerates at mu g and rolls from t = 2 v0/(7 mu g)
+  at v = 5/7 v0;
+* on a plane tilted by theta (gravity tilted instead): rolls at 5/7 g sin(theta) when
+  tan(theta) < 7 mu/2; slides at g (sin(theta) - mu cos(theta)) with the spin growing at
+  5 mu g cos(theta)/(2R) when tan(theta) > 7 mu/2.
+Tolerance 1 %. The slip velocity is that of the contact point, v_x - omega_y R.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from granrust.system import STEEL_STEEL, STEEL_WALL, PlaneWall, System
+from helpers_core import G, KN_SW, MASS, R
+
+MU = STEEL_WALL.mu
+
+
+def sphere_on_plane(gravity: tuple[float, float, float], velocity=(0.0, 0.0, 0.0)) -> System:
+    g_normal = -gravity[2]
+    delta = (MASS * g_normal / (KN_SW * math.sqrt(R))) ** (2.0 / 3.0)  # static Hertz overlap
+    wall = PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), params=STEEL_WALL)
+    return System(np.array([[0.0, 0.0, R - delta]]), R, contacts=STEEL_STEEL,
+                  velocities=np.array([velocity]), walls=[wall], gravity=gravity,
+                  domain=((-0.05, -0.01, -0.01), (0.25, 0.01, 0.02)))
+
+
+def record(system: System, steps: int, every: int = 1):
+    t, x, v, w = [system.time], [system.position[0].copy()], [system.velocity[0].copy()], [system.omega[0].copy()]
+    for _ in range(steps // every):
+        system.run(every)
+        t.append(system.time)
+        x.append(system.position[0].copy())
+        v.append(system.velocity[0].copy())
+        w.append(system.omega[0].copy())
+    return np.array(t), np.array(x), np.array(v), np.array(w)
+
+
+def test_sliding_sphere_turns_to_rolling_at_five_sevenths():
+    v0 = 0.5
+    s = sphere_on_plane((0.0, 0.0, -G), velocity=(v0, 0.0, 0.0))
+    t_roll_ref = 2 * v0 / (7 * MU * G)
+    t, x, v, w = record(s, int(1.6 * t_roll_ref / s.resolved_dt))
+    slip = v[:, 0] - w[:, 1] * R
+    assert slip[0] == pytest.approx(v0)
+    # Deceleration during sliding, from a linear fit of v_x over 10-80 % of the slide.
+    sel = (t > 0.1 * t_roll_ref) & (t < 0.8 * t_roll_ref)
+    decel = -np.polyfit(t[sel], v[sel, 0], 1)[0]
+    # End of sliding: first zero crossing of the slip velocity, interpolated.
+    k = int(np.argmax(slip <= 0))
+    assert k > 0
+    t_roll = t[k - 1] + (t[k] - t[k - 1]) * slip[k - 1] / (slip[k - 1] - slip[k])
+    v_roll = np.interp(t_roll, t, v[:, 0])
+    v_late = v[-1, 0]
+    print(f"\ndeceleration {decel:.5f} vs mu g {MU * G:.5f} (rel {decel / (MU * G) - 1:+.2e}); "
+          f"t_roll {t_roll:.6f} vs {t_roll_ref:.6f} (rel {t_roll / t_roll_ref - 1:+.2e}); "
+          f"v_roll/v0 {v_roll / v0:.5f} vs 5/7 (rel {v_roll / (5 / 7 * v0) - 1:+.2e}); "
+          f"v at 1.6 t_roll {v_late / v0:.5f} v0, |slip| {abs(slip[-1]):.1e} m/s")
+    assert decel == pytest.approx(MU * G, rel=0.01)
+    assert t_roll == pytest.approx(t_roll_ref, rel=0.01)
+    assert v_roll == pytest.approx(5 / 7 * v0, rel=0.01)
+    # Then pure rolling: no more deceleration, no slip.
+    assert v_late == pytest.approx(5 / 7 * v0, rel=0.01)
+    assert abs(slip[-1]) < 0.01 * v0
+
+
+def tilted(theta: float) -> tuple[float, float, float]:
+    return (G * math.sin(theta), 0.0, -G * math.cos(theta))
+
+
+def fit_acceleration(t, x):
+    """a from a quadratic fit of x(t): insensitive to the fast, weakly damped oscillation
+    of the stuck tangential spring (its amplitude in x is ~1e-4 of the travel)."""
+    return 2 * np.polyfit(t - t[0], x - x[0], 2)[0]
+
+
+@pytest.mark.parametrize("theta_deg", [20.0, 45.0])
+def test_rolling_down_a_tilted_plane(theta_deg):
+    theta = math.radians(theta_deg)
+    assert math.tan(theta) < 3.5 * MU
+    s = sphere_on_plane(tilted(theta))
+    t, x, v, w = record(s, 2000, every=5)
+    a = fit_acceleration(t, x[:, 0])
+    a_ref = 5 / 7 * G * math.sin(theta)
+    alpha = np.polyfit(t, w[:, 1], 1)[0]
+    slip = v[:, 0] - w[:, 1] * R
+    print(f"\ntheta={theta_deg}: a {a:.5f} vs 5/7 g sin {a_ref:.5f} (rel {a / a_ref - 1:+.2e}); "
+          f"alpha R {alpha * R:.5f} (rel {alpha * R / a_ref - 1:+.2e}); max |slip| {np.abs(slip).max():.2e} m/s "
+          f"of v_end {v[-1, 0]:.3e}")
+    assert a == pytest.approx(a_ref, rel=0.01)
+    assert alpha * R == pytest.approx(a_ref, rel=0.01)
+    assert np.abs(slip).max() < 0.01 * v[-1, 0]
+
+
+@pytest.mark.parametrize("theta_deg", [65.0, 75.0])
+def test_sliding_down_a_steep_plane(theta_deg):
+    theta = math.radians(theta_deg)
+    assert math.tan(theta) > 3.5 * MU
+    s = sphere_on_plane(tilted(theta))
+    t, x, v, w = record(s, 1500, every=5)
+    a = fit_acceleration(t, x[:, 0])
+    a_ref = G * (math.sin(theta) - MU * math.cos(theta))
+    alpha = np.polyfit(t, w[:, 1], 1)[0]
+    alpha_ref = 5 * MU * G * math.cos(theta) / (2 * R)
+    print(f"\ntheta={theta_deg}: a {a:.5f} vs g(sin - mu cos) {a_ref:.5f} (rel {a / a_ref - 1:+.2e}); "
+          f"spin rate {alpha:.3f} vs {alpha_ref:.3f} rad/s^2 (rel {alpha / alpha_ref - 1:+.2e})")
+    assert a == pytest.approx(a_ref, rel=0.01)
+    assert alpha == pytest.approx(alpha_ref, rel=0.01)
+    assert (v[-1, 0] - w[-1, 1] * R) > 0.1 * v[-1, 0]  # still sliding
