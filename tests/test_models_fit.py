@@ -68,9 +68,10 @@ def test_tracer_free_fit_reports_flat_direction():
 
 def test_tracer_fit_with_msd():
     t = np.logspace(-3, 2, 30)
-    rep = fit_tracer(FREQ, noisy(TRACER.psd(FREQ), 4), variance=TRACER.q, msd=(t, TRACER.msd(t)))
+    rep = fit_tracer(FREQ, noisy(TRACER.psd(FREQ), 4), variance=TRACER.q, msd=(t, TRACER.msd(t)),
+                     msd_weight=10.0)
     assert rep.msd_fit is not None
-    assert np.allclose(rep.msd_fit, TRACER.msd(t), rtol=0.1)
+    assert np.allclose(rep.msd_fit, TRACER.msd(t), rtol=0.03)
     assert_recovered(rep, TRACER, ("tau", "tau1", "q1", "tau2", "q2", "alpha"), max_rel_err=0.25)
 
 

@@ -89,7 +89,9 @@ def test_quasi_toeplitz_eq_422(x):
     # to round-off at L = 40, so numpy's vectors are an arbitrary rotation of ours)
     assert np.abs(Ap @ S - S * lp).max() < 1e-10
     assert np.allclose(S.T @ S, np.eye(L), atol=1e-8)
-    # through the model: beta = 1 - x + alpha
+    # through the model: beta = 1 + alpha - x must be positive (x < 1 + alpha)
+    if 1 + 0.2 - x <= 0:
+        return
     g = GranularLattice(L=L, gamma=5.0, gamma_a=1.0, gamma_b=5.0 * (1 - x + 0.2), T1=1, Ta=1, TL=1)
     lam, _ = g.quasi_toeplitz_eigenpairs()
     assert np.allclose(lam, g.eigen[0], rtol=1e-11)

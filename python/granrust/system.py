@@ -89,34 +89,142 @@ class SineMotion:
     def to_dict(self) -> dict:
         return {"kind": "sine", **asdict(self)}
 
+    def at(self, t: float) -> tuple[float, float]:
+        """Displacement and velocity along ``direction`` at time ``t``."""
+        w = 2 * math.pi * self.frequency
+        return self.amplitude * math.sin(w * t + self.phase), self.amplitude * w * math.cos(w * t + self.phase)
+
 
 @dataclass(frozen=True)
-class PlaneWall:
-    """An infinite plane through ``point`` whose unit ``normal`` points into the domain.
+class NoiseMotion:
+    """Band-limited Gaussian displacement, the experiment's shaker signal (sec. 2.1.1).
 
-    ``arm`` is where the tangential force acts on a grain: ``"contact"`` (granrust's
-    default, ``R - delta/2`` from the centre, as for grain pairs) or ``"surface"``
-    (``R``, LAMMPS' ``fix wall/gran`` rule, for side-by-side comparisons).
+    A random-phase multisine of ``components`` equal-amplitude accelerations evenly spread
+    over ``band`` (a flat acceleration spectrum in the band, empty outside), reproducible
+    from ``seed``. Gamma is defined as ``sqrt(2) a_rms / g``, the peak acceleration of the
+    sine with the same mean-square acceleration, so that a single component recovers the
+    sine's ``A (2 pi f)^2 / g``. The signal repeats after ``components / (f2 - f1)`` s.
     """
 
-    point: tuple[float, float, float]
-    normal: tuple[float, float, float]
+    gamma: float
+    band: tuple[float, float] = (200.0, 400.0)
+    seed: int = 0
+    components: int = 4096
+    direction: tuple[float, float, float] = (0.0, 0.0, 1.0)
+
+    def to_dict(self) -> dict:
+        return {"kind": "noise", **asdict(self), "g": STANDARD_GRAVITY}
+
+
+Motion = Union[SineMotion, NoiseMotion]
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Wall:
+    """Fields every wall has. ``arm`` is where the tangential force acts on a grain:
+    ``"contact"`` (granrust's default, ``R - delta/2`` from the centre, as for grain pairs)
+    or ``"surface"`` (``R``, LAMMPS' ``fix wall/gran`` rule, for side-by-side comparisons).
+    ``motion`` is the drive of the container; all moving walls of a system share one."""
+
     params: ContactParams = STEEL_WALL
     tangential: bool = True
     arm: str = "contact"
-    motion: SineMotion | None = None
+    motion: Motion | None = None
+
+    def _common(self, clip_attraction: bool) -> dict:
+        if self.arm not in ("contact", "surface"):
+            raise SceneError(f"arm = {self.arm!r}: expected 'contact' or 'surface'")
+        return {**asdict(self.params), "tangential": self.tangential, "arm": self.arm,
+                "clip_attraction": clip_attraction, "driven": self.motion is not None}
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlaneWall(_Wall):
+    """An infinite plane through ``point`` whose unit ``normal`` points into the domain."""
+
+    point: tuple[float, float, float]
+    normal: tuple[float, float, float]
 
     def to_dict(self, clip_attraction: bool) -> dict:
-        return {
-            "kind": "plane",
-            "point": tuple(map(float, self.point)),
-            "normal": tuple(map(float, self.normal)),
-            **asdict(self.params),
-            "tangential": self.tangential,
-            "arm": self.arm,
-            "clip_attraction": clip_attraction,
-            "motion": None if self.motion is None else self.motion.to_dict(),
-        }
+        return {"kind": "plane", "point": tuple(map(float, self.point)),
+                "normal": tuple(map(float, self.normal)), **self._common(clip_attraction)}
+
+
+@dataclass(frozen=True, kw_only=True)
+class CylinderWall(_Wall):
+    """The inner surface of a vertical cylinder of ``radius`` around the axis ``(x, y)``."""
+
+    radius: float
+    axis: tuple[float, float] = (0.0, 0.0)
+
+    def to_dict(self, clip_attraction: bool) -> dict:
+        return {"kind": "cylinder", "radius": float(self.radius), "axis": tuple(map(float, self.axis)),
+                **self._common(clip_attraction)}
+
+
+@dataclass(frozen=True, kw_only=True)
+class ConeWall(_Wall):
+    """A funnel with its apex down at ``apex``: the surface ``z = z_apex + rho tan(slope)``
+    (``slope`` in rad above the horizontal); grains live above it. A grain on the axis
+    touches it along a ring and feels a vertical force (finite at the apex)."""
+
+    apex: tuple[float, float, float]
+    slope: float
+
+    def to_dict(self, clip_attraction: bool) -> dict:
+        return {"kind": "cone", "apex": tuple(map(float, self.apex)), "slope": float(self.slope),
+                **self._common(clip_attraction)}
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class MeshWall(_Wall):
+    """A triangle mesh (parry): ``vertices`` (V, 3) in m, ``triangles`` (T, 3) vertex indices.
+    Contact is with the closest point of the mesh; both sides repel grains."""
+
+    vertices: np.ndarray
+    triangles: np.ndarray
+
+    @classmethod
+    def from_stl(cls, path: str, *, scale: float = 1.0, **kwargs: object) -> "MeshWall":
+        """Read an ASCII or binary STL file; ``scale`` converts its units to m."""
+        vertices, triangles = read_stl(path)
+        return cls(vertices=vertices * scale, triangles=triangles, **kwargs)
+
+    def to_dict(self, clip_attraction: bool) -> dict:
+        v = np.ascontiguousarray(self.vertices, dtype=np.float64)
+        t = np.ascontiguousarray(self.triangles, dtype=np.int64)
+        if v.ndim != 2 or v.shape[1] != 3 or t.ndim != 2 or t.shape[1] != 3:
+            raise SceneError(f"mesh vertices must be (V, 3) and triangles (T, 3), got {v.shape} and {t.shape}")
+        return {"kind": "mesh", "vertices": v, "triangles": t, **self._common(clip_attraction)}
+
+
+Wall = Union[PlaneWall, CylinderWall, ConeWall, MeshWall]
+
+
+def read_stl(path: str) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (deduplicated) and triangles of an ASCII or binary STL file."""
+    with open(path, "rb") as f:
+        data = f.read()
+    if data[:5].lower() == b"solid" and b"facet" in data[:1024]:
+        coords = [list(map(float, line.split()[1:4])) for line in data.decode().splitlines()
+                  if line.strip().startswith("vertex")]
+        corners = np.array(coords, dtype=np.float64).reshape(-1, 3, 3)
+    else:
+        count = int(np.frombuffer(data, dtype="<u4", count=1, offset=80)[0])
+        record = np.dtype([("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
+        corners = np.frombuffer(data, dtype=record, count=count, offset=84)["v"].astype(np.float64)
+    if len(corners) == 0:
+        raise SceneError(f"{path}: no triangles found in the STL file")
+    vertices, inverse = np.unique(corners.reshape(-1, 3), axis=0, return_inverse=True)
+    return vertices, inverse.reshape(-1, 3)
+
+
+def _shared_drive(walls: Sequence[Wall]) -> dict | None:
+    motions = {id(w.motion): w.motion for w in walls if w.motion is not None}
+    distinct = {repr(m) for m in motions.values()}
+    if len(distinct) > 1:
+        raise SceneError(f"walls move with different motions {sorted(distinct)}: all moving walls share one drive")
+    return next(iter(motions.values())).to_dict() if motions else None
 
 
 Contacts = Union[ContactParams, Mapping[tuple[int, int], ContactParams]]
@@ -186,7 +294,7 @@ class System:
     densities: np.ndarray | float | None = 8000.0
     masses: np.ndarray | float | None = None
     species: np.ndarray | None = None
-    walls: Sequence[PlaneWall] = ()
+    walls: Sequence[Wall] = ()
     gravity: tuple[float, float, float] = (0.0, 0.0, -STANDARD_GRAVITY)
     domain: tuple[Sequence[float], Sequence[float]] | None = None
     periodic: tuple[bool, bool, bool] = (False, False, False)
@@ -211,7 +319,14 @@ class System:
         if species.shape != (n,):
             raise SceneError(f"species must have shape ({n},), got {species.shape}")
         n_species = int(species.max(initial=0)) + 1
+        for name, values in (("radius", radii),):
+            bad = np.flatnonzero(~(np.isfinite(values) & (values > 0)))
+            if len(bad):
+                raise SceneError(f"invalid value {name}[{bad[0]}] = {values[bad[0]]}: must be finite and > 0")
         masses = self._masses(radii, n)
+        bad = np.flatnonzero(~(np.isfinite(masses) & (masses > 0)))
+        if len(bad):
+            raise SceneError(f"invalid value mass[{bad[0]}] = {masses[bad[0]]}: must be finite and > 0")
         table = _pair_table(self.contacts, n_species)
         self.resolved_dt = self._resolve_dt(radii, masses, table)
         if self.convention not in ("granrust", "lammps"):
@@ -222,7 +337,7 @@ class System:
         self._core = _core.System(
             pos, _vectors("velocities", self.velocities, n), _vectors("omegas", self.omegas, n),
             radii, masses, species, table, self.clip_attraction,
-            [w.to_dict(self.clip_attraction) for w in self.walls],
+            [w.to_dict(self.clip_attraction) for w in self.walls], _shared_drive(self.walls),
             tuple(map(float, self.gravity)), lo, hi, tuple(map(bool, self.periodic)), self.resolved_dt,
             skin=self.skin, threads=self.threads, max_initial_overlap=self.max_initial_overlap,
             rebuild_every_step=self.rebuild == "always", lammps_legacy=self.convention == "lammps",

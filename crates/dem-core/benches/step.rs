@@ -49,6 +49,7 @@ fn dense_box(cells: usize, threads: usize) -> System {
         species: vec![0; n],
         table: PairTable::new(1, vec![steel]).unwrap(),
         walls: vec![],
+        drive: dem_core::Drive::Static,
         gravity: Vec3::zeros(),
         domain: Domain { lo: Vec3::zeros(), hi: Vec3::new(l, l, l), periodic: [true; 3] },
         dt: 1.35e-5,

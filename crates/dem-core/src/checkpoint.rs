@@ -5,6 +5,7 @@ use crate::error::{DemError, Result};
 use crate::neighbor::PairList;
 use crate::state::Vec3;
 use crate::system::System;
+use crate::wall::Drive;
 
 /// The state of a [`System`] at the end of a step: particles (internal order, with their
 /// tags), the forces of that step (velocity Verlet starts the next step with them), the
@@ -22,6 +23,8 @@ pub struct Snapshot {
     pub pairs: Vec<[u32; 2]>,
     pub shear: Vec<Vec3>,
     pub wall_shear: Vec<Vec<Vec3>>,
+    /// Phasors of a noise drive (empty otherwise).
+    pub drive_phasor: Vec<[f64; 2]>,
     pub step: u64,
     pub builds: u64,
 }
@@ -41,6 +44,10 @@ impl System {
             pairs: self.list.pairs.clone(),
             shear: self.list.shear.clone(),
             wall_shear: self.wall_shear.clone(),
+            drive_phasor: match &self.drive {
+                Drive::Noise(n) => n.phasor.clone(),
+                _ => Vec::new(),
+            },
             step: self.step,
             builds: self.builds,
         }
@@ -95,8 +102,15 @@ impl System {
         self.reference.clone_from(&s.reference);
         self.list = PairList { pairs: s.pairs.clone(), shear: s.shear.clone() };
         self.wall_shear.clone_from(&s.wall_shear);
+        if let Drive::Noise(n) = &mut self.drive {
+            if s.drive_phasor.len() != n.phasor.len() {
+                return bad(format!("{} drive phasors, the noise drive has {}", s.drive_phasor.len(), n.phasor.len()));
+            }
+            n.phasor.clone_from(&s.drive_phasor);
+        }
         self.step = s.step;
         self.builds = s.builds;
+        self.drive_now = self.drive.at(self.time());
         Ok(())
     }
 }

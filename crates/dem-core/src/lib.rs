@@ -26,4 +26,4 @@ pub use error::{DemError, Result};
 pub use species::{rayleigh_time, stiffness_from_materials, ContactParams, Material, PairTable};
 pub use state::Vec3;
 pub use system::{Convention, RebuildPolicy, StageTimes, System, SystemConfig, DEFAULT_MAX_INITIAL_OVERLAP};
-pub use wall::{LeverArm, Motion, Plane, Shape, Wall};
+pub use wall::{Cone, Cylinder, Drive, LeverArm, Mesh, NoiseDrive, Plane, Shape, Wall};

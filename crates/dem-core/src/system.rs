@@ -11,7 +11,7 @@ use crate::integrate::{self, Fault};
 use crate::neighbor::{CellGrid, PairList};
 use crate::species::{stable_time_step, PairTable};
 use crate::state::{Particles, Vec3, NO_BODY};
-use crate::wall::{wall_forces, Surface, Shape, Wall};
+use crate::wall::{wall_forces, Drive, Shape, Wall};
 
 /// When the Verlet list is rebuilt.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -56,6 +56,8 @@ pub struct SystemConfig {
     pub species: Vec<u16>,
     pub table: PairTable,
     pub walls: Vec<Wall>,
+    /// Motion of the driven walls (the container).
+    pub drive: Drive,
     pub gravity: Vec3,
     pub domain: Domain,
     pub dt: f64,
@@ -80,6 +82,9 @@ pub struct System {
     pub(crate) domain: Domain,
     pub(crate) table: PairTable,
     pub(crate) walls: Vec<Wall>,
+    pub(crate) drive: Drive,
+    /// Displacement and velocity of the drive at the current time.
+    pub(crate) drive_now: (Vec3, Vec3),
     /// Shear history of each wall with each particle, `wall_shear[w][slot]`.
     pub(crate) wall_shear: Vec<Vec<Vec3>>,
     pub(crate) gravity: Vec3,
@@ -138,6 +143,8 @@ impl System {
             domain: cfg.domain,
             table: cfg.table,
             walls: cfg.walls,
+            drive_now: cfg.drive.at(cfg.start_time),
+            drive: cfg.drive,
             gravity: cfg.gravity,
             dt: cfg.dt,
             step: 0,
@@ -251,6 +258,8 @@ impl System {
         let drifted = Instant::now();
         self.times.integrate += (drifted - clock).as_secs_f64();
         self.step += 1;
+        self.drive.advance();
+        self.drive_now = self.drive.at(self.time());
         if let Some((i, fault)) = report.bad {
             let particle = self.parts.tag[i] as usize;
             return Err(match fault {
@@ -279,22 +288,30 @@ impl System {
     /// Forces and torques at the current positions and time; `shear_dt` is the time over
     /// which tangential histories are incremented (0 at set-up).
     fn compute_forces(&mut self, shear_dt: f64) {
-        let t = self.time();
-        let Self { parts, domain, table, walls, wall_shear, list, buffers, pool, friction, times, convention, .. } = self;
+        let Self { parts, domain, table, walls, wall_shear, list, buffers, pool, friction, times, convention, drive_now, .. } = self;
+        // Damping on the end-of-step velocity (granrust) or the half-step one (LAMMPS); at
+        // set-up the velocities are already those of the current time.
+        let implicit = if *convention == Convention::Granrust { 0.5 * shear_dt } else { 0.0 };
         pool.install(|| {
             let start = Instant::now();
             match (*friction, *convention) {
-                (false, Convention::Granrust) => pair_forces::<NoFriction>(parts, domain, table, list, buffers, 0.5, shear_dt),
-                (false, Convention::LammpsLegacy) => pair_forces::<NoFriction>(parts, domain, table, list, buffers, 0.0, shear_dt),
-                (true, Convention::Granrust) => pair_forces::<MindlinHistory>(parts, domain, table, list, buffers, 0.5, shear_dt),
+                (false, Convention::Granrust) => {
+                    pair_forces::<NoFriction>(parts, domain, table, list, buffers, 0.5, shear_dt, implicit)
+                }
+                (false, Convention::LammpsLegacy) => {
+                    pair_forces::<NoFriction>(parts, domain, table, list, buffers, 0.0, shear_dt, implicit)
+                }
+                (true, Convention::Granrust) => {
+                    pair_forces::<MindlinHistory>(parts, domain, table, list, buffers, 0.5, shear_dt, implicit)
+                }
                 (true, Convention::LammpsLegacy) => {
-                    pair_forces::<MindlinProjected>(parts, domain, table, list, buffers, 0.0, shear_dt)
+                    pair_forces::<MindlinProjected>(parts, domain, table, list, buffers, 0.0, shear_dt, implicit)
                 }
             }
             let paired = Instant::now();
             times.pairs += (paired - start).as_secs_f64();
             for (wall, shear) in walls.iter().zip(wall_shear.iter_mut()) {
-                wall_forces(wall, t, parts, shear, shear_dt);
+                wall_forces(wall, drive_now, parts, shear, shear_dt, implicit);
             }
             times.walls += paired.elapsed().as_secs_f64();
         });
@@ -341,9 +358,8 @@ impl System {
                 });
             }
         }
-        let t = self.time();
         for (w, wall) in self.walls.iter().enumerate() {
-            let (offset, _) = wall.motion.at(t);
+            let offset = self.wall_offset(wall);
             for i in 0..p.len() {
                 if let Some((_, delta)) = surface_contact(&wall.shape, &(p.position[i] - offset), p.radius[i]) {
                     let fraction = delta / p.radius[i];
@@ -360,6 +376,16 @@ impl System {
             }
         }
         Ok(())
+    }
+
+    /// Current displacement of a wall from its rest position.
+    pub(crate) fn wall_offset(&self, wall: &Wall) -> Vec3 {
+        if wall.driven { self.drive_now.0 } else { Vec3::zeros() }
+    }
+
+    /// Displacement and velocity of the drive now.
+    pub fn drive_state(&self) -> (Vec3, Vec3) {
+        self.drive_now
     }
 
     /// Replace the velocities and spins (tag order), e.g. to launch a grain.
@@ -382,9 +408,7 @@ impl System {
 
 /// Contact of a sphere with a wall shape in the wall's rest frame.
 pub(crate) fn surface_contact(shape: &Shape, centre: &Vec3, radius: f64) -> Option<(Vec3, f64)> {
-    match shape {
-        Shape::Plane(p) => p.contact(centre, radius),
-    }
+    shape.contact(centre, radius)
 }
 
 /// Stable counting sort of slots by cell: `order[k]` is the old slot now at `k`, and

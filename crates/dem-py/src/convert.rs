@@ -5,7 +5,7 @@ use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::prelude::*;
 use pyo3::types::{PyAnyMethods, PyDict};
 
-use dem_core::{ContactParams, LeverArm, Motion, PairTable, Plane, Shape, Snapshot, Vec3, Wall};
+use dem_core::{Cone, ContactParams, Cylinder, Drive, LeverArm, Mesh, NoiseDrive, PairTable, Plane, Shape, Snapshot, Vec3, Wall};
 
 use crate::errors::scene_error;
 
@@ -26,6 +26,13 @@ pub fn vectors_to_array<'py>(py: Python<'py>, v: &[Vec3]) -> Bound<'py, PyArray2
 fn arrays_to_vectors(a: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Vec3>> {
     let arr: PyReadonlyArray2<'_, f64> = a.extract().map_err(|_| scene_error(&format!("checkpoint field {name} must be a float (N, 3) array")))?;
     vec3_rows(name, &arr)
+}
+
+fn finite(name: &str, v: &[f64]) -> PyResult<()> {
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(i) => Err(scene_error(&format!("{name}[{i}] = {} is not finite", v[i]))),
+        None => Ok(()),
+    }
 }
 
 /// Contact table from an (S, S, 5) array of (kn, kt, gamma_n, gamma_t, mu).
@@ -64,13 +71,55 @@ pub fn wall_from_dict(index: usize, d: &Bound<'_, PyAny>) -> PyResult<Wall> {
         "plane" => {
             let point: [f64; 3] = get(d, "point", &owner)?;
             let normal: [f64; 3] = get(d, "normal", &owner)?;
+            finite(&format!("{owner}.point"), &point)?;
+            finite(&format!("{owner}.normal"), &normal)?;
             let n = Vec3::from(normal);
             if !(n.norm() > 0.0) {
                 return Err(scene_error(&format!("{owner}.normal must be a non-zero vector")));
             }
             Shape::Plane(Plane::new(Vec3::from(point), n))
         }
-        other => return Err(scene_error(&format!("{owner}.kind = '{other}' is not a known wall kind (expected 'plane')"))),
+        "cylinder" => {
+            let radius: f64 = get(d, "radius", &owner)?;
+            if !(radius > 0.0 && radius.is_finite()) {
+                return Err(scene_error(&format!("invalid value {owner}.radius = {radius}: must be > 0")));
+            }
+            let axis: [f64; 2] = get(d, "axis", &owner)?;
+            finite(&format!("{owner}.axis"), &axis)?;
+            Shape::Cylinder(Cylinder { axis, radius })
+        }
+        "cone" => {
+            let apex: [f64; 3] = get(d, "apex", &owner)?;
+            finite(&format!("{owner}.apex"), &apex)?;
+            let slope: f64 = get(d, "slope", &owner)?;
+            if !(slope > 0.0 && slope < std::f64::consts::FRAC_PI_2) {
+                return Err(scene_error(&format!("invalid value {owner}.slope = {slope}: must be in (0, pi/2) rad")));
+            }
+            Shape::Cone(Cone::new(Vec3::from(apex), slope))
+        }
+        "mesh" => {
+            let v: PyReadonlyArray2<'_, f64> = get(d, "vertices", &owner)?;
+            let t: PyReadonlyArray2<'_, i64> = get(d, "triangles", &owner)?;
+            let vertices = vec3_rows(&format!("{owner}.vertices"), &v)?;
+            let tri = t.as_array();
+            if tri.ncols() != 3 {
+                return Err(scene_error(&format!("{owner}.triangles must have shape (T, 3)")));
+            }
+            let triangles = tri
+                .rows()
+                .into_iter()
+                .map(|r| {
+                    let idx = [r[0], r[1], r[2]].map(|k| u32::try_from(k).unwrap_or(u32::MAX));
+                    idx
+                })
+                .collect();
+            Shape::Mesh(Mesh::new(&vertices, triangles).map_err(crate::errors::to_py)?)
+        }
+        other => {
+            return Err(scene_error(&format!(
+                "{owner}.kind = '{other}' is not a known wall kind (expected plane, cylinder, cone or mesh)"
+            )))
+        }
     };
     let params = ContactParams {
         kn: get(d, "kn", &owner)?,
@@ -86,28 +135,53 @@ pub fn wall_from_dict(index: usize, d: &Bound<'_, PyAny>) -> PyResult<Wall> {
         "surface" => LeverArm::Surface,
         other => return Err(scene_error(&format!("{owner}.arm = '{other}' (expected 'contact' or 'surface')"))),
     };
-    let motion = match d.get_item("motion")? {
-        None => Motion::Static,
-        Some(m) if m.is_none() => Motion::Static,
-        Some(m) => {
-            let mowner = format!("{owner}.motion");
-            let m = m.cast::<PyDict>().map_err(|_| scene_error(&format!("{mowner} must be a dict or None")))?;
-            let kind: String = get(m, "kind", &mowner)?;
-            match kind.as_str() {
-                "sine" => {
-                    let direction: [f64; 3] = get(m, "direction", &mowner)?;
-                    Motion::Sine {
-                        amplitude: get(m, "amplitude", &mowner)?,
-                        frequency: get(m, "frequency", &mowner)?,
-                        phase: get(m, "phase", &mowner)?,
-                        direction: Vec3::from(direction).normalize(),
-                    }
-                }
-                other => return Err(scene_error(&format!("{mowner}.kind = '{other}' is not a known motion (expected 'sine')"))),
+    Ok(Wall { shape, params, tangential: get(d, "tangential", &owner)?, arm, driven: get(d, "driven", &owner)? })
+}
+
+/// The drive from `None`, `{"kind": "sine", amplitude, frequency, phase, direction}` or
+/// `{"kind": "noise", gamma, band, components, seed, direction, g}`.
+pub fn drive_from_dict(d: &Bound<'_, PyAny>, dt: f64, t0: f64) -> PyResult<Drive> {
+    if d.is_none() {
+        return Ok(Drive::Static);
+    }
+    let owner = "drive";
+    let d = d.cast::<PyDict>().map_err(|_| scene_error("drive must be a dict or None"))?;
+    let kind: String = get(d, "kind", owner)?;
+    let direction: [f64; 3] = get(d, "direction", owner)?;
+    let direction = Vec3::from(direction);
+    if !(direction.norm() > 0.0) {
+        return Err(scene_error("drive.direction must be a non-zero vector"));
+    }
+    finite("drive.direction", &direction.as_slice().to_vec())?;
+    match kind.as_str() {
+        "sine" => Ok(Drive::Sine {
+            amplitude: get(d, "amplitude", owner)?,
+            frequency: get(d, "frequency", owner)?,
+            phase: get(d, "phase", owner)?,
+            direction: direction.normalize(),
+        }),
+        "noise" => {
+            let band: [f64; 2] = get(d, "band", owner)?;
+            if !(band[0] > 0.0 && band[1] > band[0]) {
+                return Err(scene_error(&format!("drive.band = {band:?}: expected 0 < f1 < f2")));
             }
+            let components: usize = get(d, "components", owner)?;
+            if components == 0 {
+                return Err(scene_error("drive.components must be >= 1"));
+            }
+            Ok(Drive::Noise(NoiseDrive::new(
+                get(d, "gamma", owner)?,
+                band,
+                components,
+                get(d, "seed", owner)?,
+                dt,
+                t0,
+                get(d, "g", owner)?,
+                direction,
+            )))
         }
-    };
-    Ok(Wall { shape, params, tangential: get(d, "tangential", &owner)?, arm, motion })
+        other => Err(scene_error(&format!("drive.kind = '{other}' is not a known drive (expected 'sine' or 'noise')"))),
+    }
 }
 
 pub fn snapshot_to_dict<'py>(py: Python<'py>, s: &Snapshot) -> PyResult<Bound<'py, PyDict>> {
@@ -130,6 +204,7 @@ pub fn snapshot_to_dict<'py>(py: Python<'py>, s: &Snapshot) -> PyResult<Bound<'p
     d.set_item("pairs", Array2::from_shape_vec((s.pairs.len(), 2), pairs).expect("shape").into_pyarray(py))?;
     let walls: Vec<_> = s.wall_shear.iter().map(|w| vectors_to_array(py, w)).collect();
     d.set_item("wall_shear", walls)?;
+    d.set_item("drive_phasor", Array2::from_shape_vec((s.drive_phasor.len(), 2), s.drive_phasor.iter().flatten().copied().collect()).expect("shape").into_pyarray(py))?;
     d.set_item("step", s.step)?;
     d.set_item("builds", s.builds)?;
     Ok(d)
@@ -159,6 +234,10 @@ pub fn snapshot_from_dict(d: &Bound<'_, PyDict>) -> PyResult<Snapshot> {
         pairs,
         shear: arrays_to_vectors(&field("shear")?, "shear")?,
         wall_shear,
+        drive_phasor: {
+            let a: PyReadonlyArray2<'_, f64> = field("drive_phasor")?.extract()?;
+            a.as_array().rows().into_iter().map(|r| [r[0], r[1]]).collect()
+        },
         step: field("step")?.extract()?,
         builds: field("builds")?.extract()?,
     })

@@ -10,7 +10,7 @@ use pyo3::types::{PyDict, PyList};
 
 use dem_core::{Convention, Domain, RebuildPolicy, System, SystemConfig, Vec3};
 
-use convert::{pair_table, snapshot_from_dict, snapshot_to_dict, vec3_rows, vectors_to_array, wall_from_dict};
+use convert::{drive_from_dict, pair_table, snapshot_from_dict, snapshot_to_dict, vec3_rows, vectors_to_array, wall_from_dict};
 use errors::to_py;
 
 /// Steps run between two checks for Ctrl-C.
@@ -25,7 +25,7 @@ struct PySystem {
 #[pymethods]
 impl PySystem {
     #[new]
-    #[pyo3(signature = (position, velocity, omega, radius, mass, species, pair_params, clip_attraction, walls, gravity, lo, hi, periodic, dt, skin=None, threads=0, max_initial_overlap=dem_core::DEFAULT_MAX_INITIAL_OVERLAP, rebuild_every_step=false, start_time=0.0, lammps_legacy=false))]
+    #[pyo3(signature = (position, velocity, omega, radius, mass, species, pair_params, clip_attraction, walls, drive, gravity, lo, hi, periodic, dt, skin=None, threads=0, max_initial_overlap=dem_core::DEFAULT_MAX_INITIAL_OVERLAP, rebuild_every_step=false, start_time=0.0, lammps_legacy=false))]
     fn new(
         position: PyReadonlyArray2<'_, f64>,
         velocity: PyReadonlyArray2<'_, f64>,
@@ -36,6 +36,7 @@ impl PySystem {
         pair_params: numpy::PyReadonlyArray3<'_, f64>,
         clip_attraction: bool,
         walls: &Bound<'_, PyList>,
+        drive: &Bound<'_, PyAny>,
         gravity: [f64; 3],
         lo: [f64; 3],
         hi: [f64; 3],
@@ -66,6 +67,7 @@ impl PySystem {
             species,
             table: pair_table(&pair_params, clip_attraction)?,
             walls,
+            drive: drive_from_dict(drive, dt, start_time)?,
             gravity: Vec3::from(gravity),
             domain: Domain { lo: Vec3::from(lo), hi: Vec3::from(hi), periodic },
             dt,

@@ -1,8 +1,6 @@
 """The covariance estimator ``C(x, y)`` of eq. 3.3 (order parameter of fig. 3.2a)."""
 from __future__ import annotations
 
-import numpy as np
-
 from ._arrays import DEFAULT_BLOCK_VALUES, ArrayLike, iter_blocks, read_block, shape_of
 
 

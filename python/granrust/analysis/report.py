@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from .. import plots
-from .angles import angular_positions, collective_angle_from_frames
+from .angles import angular_positions
 from .binning import binned_scatter
 from .cage import cage_size_and_time, diffusing_fraction
 from .correlation import covariance_c
@@ -223,7 +223,7 @@ def _frames(h5: Any, obs: Any, out: Path, lines: list[str], origin: tuple[float,
         lines.append("  too few or non-uniform frames: single-grain analysis skipped")
         return
     theta = angular_positions(pos, origin)
-    theta_c = (theta - theta[0]).mean(axis=1)
+    theta_c = (theta - theta[0]).mean(axis=1)  # = collective_angle_from_frames(pos, origin)
     shown = min(n_sub, 30)
     t_frames = np.asarray(fr["time"], dtype=np.float64)
     plots.plot_trajectories(t_frames, {"θ_i (grains)": theta[:, :shown] - theta[0, :shown], "Θ_c (frames)": theta_c},
@@ -240,7 +240,7 @@ def _frames(h5: Any, obs: Any, out: Path, lines: list[str], origin: tuple[float,
             if np.count_nonzero(ok) >= 2:
                 rec = np.array([float(cr["theta_c"][int(i)]) for i in idx[ok]])
                 rec = rec - rec[0]
-                diff = float(np.max(np.abs(collective_angle_from_frames(pos, origin)[ok] - rec)))
+                diff = float(np.max(np.abs(theta_c[ok] - rec)))
                 lines.append(
                     f"  Θ_c from frames vs recorded theta_c: max |Δ| = {_fmt(diff)} rad "
                     f"(exact only when the frames hold every grain)"

@@ -98,11 +98,12 @@ def _welch_blocks(
         k1 = min(k0 + seg_per_block, n_seg)
         a, b = k0 * step, (k1 - 1) * step + nper
         xb = read_block(x, a, b, "x")
-        yb = xb if y is None else read_block(y, a, b, "y")
-        f, p = signal.csd(
-            xb, yb, fs=1.0 / dt, window=window, nperseg=nper, noverlap=nover,
-            detrend=detrend, return_onesided=True, scaling="density", axis=0,
-        )
+        opts = dict(fs=1.0 / dt, window=window, nperseg=nper, noverlap=nover, detrend=detrend,
+                    return_onesided=True, scaling="density", axis=0)
+        if y is None:
+            f, p = signal.welch(xb, **opts)
+        else:
+            f, p = signal.csd(xb, read_block(y, a, b, "y"), **opts)
         p = p * (k1 - k0)
         total = p if total is None else total + p
     assert total is not None and f is not None
@@ -112,8 +113,6 @@ def _welch_blocks(
     s[0] *= 2.0
     if nper % 2 == 0:
         s[-1] *= 2.0
-    if y is None:
-        s = s.real.copy()
     return Spectrum(f=f, s=s, segments=n_seg, nyquist_included=(nper % 2 == 0))
 
 

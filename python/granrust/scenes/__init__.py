@@ -1,4 +1,28 @@
-"""Scene builders: the thesis set-ups and the packings they start from."""
-from granrust.scenes.packing import LatticePacking, fcc_box, gaussian_velocities
+"""Scene builders: the thesis set-ups and the packings they start from.
 
-__all__ = ["LatticePacking", "fcc_box", "gaussian_velocities"]
+- :func:`vibrated_cylinder` — the experiment's cone-based cylinder on the shaker, with the
+  free or torque-driven vane and the lid (chapters 2, 3, 6);
+- :func:`quasi2d_layer` — the vertical quasi-2D layer with the defect layouts of fig. 5.1;
+- :func:`periodic_box` — the 98 x 98 mm box periodic in x and y (fig. 5.1h).
+
+Each returns a :class:`Scene` whose ``resolved`` dict records every value used and its
+source in the thesis (appendix A tables: :data:`TABLE_A1`, :data:`TABLE_A2`, :data:`TABLE_A3`).
+"""
+from granrust.scenes.container import ConeCylinder
+from granrust.scenes.cylinder import LID_MASS, vibrated_cylinder
+from granrust.scenes.drive import resolve_drive
+from granrust.scenes.hexagonal import LAYOUTS, HexLayer, hexagonal_layer, mirror_x, vacancies
+from granrust.scenes.layer import periodic_box, quasi2d_layer
+from granrust.scenes.mesh import box_mesh, plane_mesh
+from granrust.scenes.packing import LatticePacking, fcc_box, gaussian_velocities
+from granrust.scenes.parameters import TABLE_A1, TABLE_A2, TABLE_A3, ThesisParameters
+from granrust.scenes.pouring import PourResult, pour, random_insertion
+from granrust.scenes.scene import Scene
+from granrust.scenes.vane import VaneGeometry
+
+__all__ = [
+    "ConeCylinder", "HexLayer", "LAYOUTS", "LID_MASS", "LatticePacking", "PourResult", "Scene",
+    "TABLE_A1", "TABLE_A2", "TABLE_A3", "ThesisParameters", "VaneGeometry", "box_mesh", "fcc_box",
+    "gaussian_velocities", "hexagonal_layer", "mirror_x", "periodic_box", "plane_mesh", "pour",
+    "quasi2d_layer", "random_insertion", "resolve_drive", "vacancies", "vibrated_cylinder",
+]

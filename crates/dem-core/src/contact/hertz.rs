@@ -43,6 +43,12 @@ pub struct ContactOutput {
 /// `F_n = sqrt(Reff delta) (kn delta - meff gamma_n v_n) n` with the signed normal
 /// velocity `v_n = (v_i - v_j) . n` (SEED-NOTES item 1), optionally clipped at zero, plus
 /// the tangential law `T` acting at the contact point.
+///
+/// Velocity Verlet evaluates forces with the half-step velocities, which makes a damped
+/// contact only first-order accurate (LAMMPS' behaviour). With `implicit_dt = dt/2` the
+/// damping acts on the end-of-step normal velocity instead, `v_n + (dt/2) F_n / meff`, solved
+/// exactly for the contact: `F_n = sqrt(Reff delta)(kn delta - meff gamma_n v_n) /
+/// (1 + gamma_n sqrt(Reff delta) dt/2)`; `implicit_dt = 0` gives the explicit form.
 #[inline(always)]
 pub fn hertz_mindlin<T: Tangential>(
     p: &ContactParams,
@@ -50,12 +56,14 @@ pub fn hertz_mindlin<T: Tangential>(
     k: &Kinematics,
     shear: &mut Vec3,
     dt: f64,
+    implicit_dt: f64,
 ) -> ContactOutput {
     let n = g.normal;
     let v_rel = k.v_i - k.v_j;
     let vn = v_rel.dot(&n);
     let poly = (g.reff * g.delta).sqrt();
-    let normal_force = (poly * (p.kn * g.delta - g.meff * p.gamma_n * vn)).max(p.normal_floor());
+    let explicit = poly * (p.kn * g.delta - g.meff * p.gamma_n * vn);
+    let normal_force = (explicit / (1.0 + p.gamma_n * poly * implicit_dt)).max(p.normal_floor());
     let mut out = ContactOutput { force: n * normal_force, torque_i: Vec3::zeros(), torque_j: Vec3::zeros() };
     if T::ACTIVE {
         // Velocity of the contact point of i relative to that of j.
@@ -97,7 +105,7 @@ mod tests {
     fn static_normal_force_is_hertz() {
         let k = Kinematics { v_i: Vec3::zeros(), omega_i: Vec3::zeros(), v_j: Vec3::zeros(), omega_j: Vec3::zeros() };
         let delta = 1e-5;
-        let out = hertz_mindlin::<NoFriction>(&steel(), &geometry(delta), &k, &mut Vec3::zeros(), 1e-5);
+        let out = hertz_mindlin::<NoFriction>(&steel(), &geometry(delta), &k, &mut Vec3::zeros(), 1e-5, 0.0);
         let expected = 153e6 * (1e-3f64).sqrt() * delta.powf(1.5);
         assert!((out.force.x - expected).abs() < 1e-12 * expected);
     }
@@ -106,7 +114,7 @@ mod tests {
     fn approaching_grains_feel_extra_repulsion() {
         let k = Kinematics { v_i: Vec3::new(-1.0, 0.0, 0.0), omega_i: Vec3::zeros(), v_j: Vec3::zeros(), omega_j: Vec3::zeros() };
         let g = geometry(1e-5);
-        let out = hertz_mindlin::<NoFriction>(&steel(), &g, &k, &mut Vec3::zeros(), 1e-5);
+        let out = hertz_mindlin::<NoFriction>(&steel(), &g, &k, &mut Vec3::zeros(), 1e-5, 0.0);
         let poly = (g.reff * g.delta).sqrt();
         let expected = poly * (153e6 * 1e-5 + g.meff * 3.1e4);
         assert!((out.force.x - expected).abs() < 1e-12 * expected);
@@ -119,7 +127,7 @@ mod tests {
         let delta = 2e-5;
         let g = geometry(delta);
         let mut s = Vec3::zeros();
-        let out = hertz_mindlin::<MindlinHistory>(&steel(), &g, &k, &mut s, 1e-5);
+        let out = hertz_mindlin::<MindlinHistory>(&steel(), &g, &k, &mut s, 1e-5, 0.0);
         let dist = 4e-3 - delta;
         let r_ij = g.normal * dist;
         let total = r_ij.cross(&out.force) + out.torque_i + out.torque_j;

@@ -39,7 +39,7 @@ impl PairBuffers {
 /// Contact forces of all pairs in `list` into `parts.force`/`parts.torque` (overwritten).
 /// `arm_factor` places the contact point at `R - arm_factor delta` (0.5: the middle of
 /// the overlap; 0: LAMMPS' legacy surface rule). `dt` is the shear increment time (zero during set-up, as LAMMPS does, so that a first
-/// evaluation leaves the history alone).
+/// evaluation leaves the history alone); `implicit_dt` see [`hertz_mindlin`].
 pub fn pair_forces<T: Tangential>(
     parts: &mut Particles,
     domain: &Domain,
@@ -48,6 +48,7 @@ pub fn pair_forces<T: Tangential>(
     buffers: &mut PairBuffers,
     arm_factor: f64,
     dt: f64,
+    implicit_dt: f64,
 ) {
     let p = &*parts;
     buffers.chunks.resize_with(list.pairs.len().div_ceil(CHUNK), Vec::new);
@@ -58,7 +59,7 @@ pub fn pair_forces<T: Tangential>(
         .for_each(|((pairs, shears), out)| {
             out.clear();
             for (pair, shear) in pairs.iter().zip(shears.iter_mut()) {
-                if let Some(c) = evaluate::<T>(p, domain, table, pair, shear, arm_factor, dt) {
+                if let Some(c) = evaluate::<T>(p, domain, table, pair, shear, arm_factor, dt, implicit_dt) {
                     out.push(c);
                 }
             }
@@ -75,6 +76,7 @@ fn evaluate<T: Tangential>(
     shear: &mut Vec3,
     arm_factor: f64,
     dt: f64,
+    implicit_dt: f64,
 ) -> Option<PairContact> {
     let (i, j) = (pair[0] as usize, pair[1] as usize);
     let d = domain.minimum_image(p.position[i] - p.position[j]);
@@ -101,7 +103,7 @@ fn evaluate<T: Tangential>(
     };
     let kin = Kinematics { v_i: p.velocity[i], omega_i: p.omega[i], v_j: p.velocity[j], omega_j: p.omega[j] };
     let params = table.get(p.species[i] as usize, p.species[j] as usize);
-    let out = hertz_mindlin::<T>(params, &geometry, &kin, shear, dt);
+    let out = hertz_mindlin::<T>(params, &geometry, &kin, shear, dt, implicit_dt);
     Some(PairContact { i: pair[0], j: pair[1], force: out.force, torque: [out.torque_i, out.torque_j] })
 }
 

@@ -50,9 +50,8 @@ impl System {
                 e.tangential += t;
             }
         }
-        let time = self.time();
         for (wall, shear) in self.walls.iter().zip(&self.wall_shear) {
-            let (offset, _) = wall.motion.at(time);
+            let offset = self.wall_offset(wall);
             for i in 0..p.len() {
                 if let Some((_, delta)) = surface_contact(&wall.shape, &(p.position[i] - offset), p.radius[i]) {
                     let s = if wall.has_friction() { shear[i] } else { Vec3::zeros() };

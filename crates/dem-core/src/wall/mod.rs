@@ -1,11 +1,17 @@
 //! Walls: surfaces a grain touches as a sphere of infinite radius and mass, optionally
 //! moving with a prescribed displacement.
 
+mod cone;
+mod cylinder;
+mod mesh;
 mod motion;
 mod pass;
 mod plane;
 
-pub use motion::Motion;
+pub use cone::Cone;
+pub use cylinder::Cylinder;
+pub use mesh::Mesh;
+pub use motion::{Drive, NoiseDrive};
 pub use pass::wall_forces;
 pub use plane::Plane;
 
@@ -34,9 +40,24 @@ impl LeverArm {
 }
 
 /// The geometric primitives a wall can be.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub enum Shape {
     Plane(Plane),
+    Cylinder(Cylinder),
+    Cone(Cone),
+    Mesh(Mesh),
+}
+
+impl Shape {
+    /// Contact of a sphere with the shape in its rest frame.
+    pub fn contact(&self, centre: &Vec3, radius: f64) -> Option<(Vec3, f64)> {
+        match self {
+            Shape::Plane(s) => s.contact(centre, radius),
+            Shape::Cylinder(s) => s.contact(centre, radius),
+            Shape::Cone(s) => s.contact(centre, radius),
+            Shape::Mesh(s) => s.contact(centre, radius),
+        }
+    }
 }
 
 /// Closest-point contact of a sphere with a surface in the surface's rest frame.
@@ -45,15 +66,16 @@ pub trait Surface: Sync {
     fn contact(&self, centre: &Vec3, radius: f64) -> Option<(Vec3, f64)>;
 }
 
-/// A wall: its shape, contact parameters, tangential switch, lever-arm rule and motion.
-#[derive(Debug, Clone, PartialEq)]
+/// A wall: its shape, contact parameters, tangential switch, lever-arm rule, and whether
+/// it moves with the system's drive (the container) or stays at rest.
+#[derive(Debug, Clone)]
 pub struct Wall {
     pub shape: Shape,
     pub params: ContactParams,
     /// Tangential interaction on or off (the angular-momentum-conserving runs, sec. 3.1.4).
     pub tangential: bool,
     pub arm: LeverArm,
-    pub motion: Motion,
+    pub driven: bool,
 }
 
 impl Wall {

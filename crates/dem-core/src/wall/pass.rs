@@ -9,17 +9,38 @@ use crate::state::{Particles, Vec3};
 
 const MIN_LEN: usize = 512;
 
-/// Add the forces and torques of `wall` at time `t` to every particle it touches, updating
-/// the per-particle shear histories of this wall (`shear[i]` for internal slot `i`).
-pub fn wall_forces(wall: &Wall, t: f64, parts: &mut Particles, shear: &mut [Vec3], dt: f64) {
-    match (&wall.shape, wall.has_friction()) {
-        (Shape::Plane(s), true) => pass::<_, MindlinHistory>(wall, s, t, parts, shear, dt),
-        (Shape::Plane(s), false) => pass::<_, NoFriction>(wall, s, t, parts, shear, dt),
+/// Add the forces and torques of `wall` to every particle it touches, updating the
+/// per-particle shear histories of this wall (`shear[i]` for internal slot `i`).
+/// `drive` is the container's displacement and velocity now (used if the wall is driven).
+pub fn wall_forces(wall: &Wall, drive: &(Vec3, Vec3), parts: &mut Particles, shear: &mut [Vec3], dt: f64, implicit_dt: f64) {
+    let motion = if wall.driven { *drive } else { (Vec3::zeros(), Vec3::zeros()) };
+    let friction = wall.has_friction();
+    macro_rules! dispatch {
+        ($s:expr) => {
+            if friction {
+                pass::<_, MindlinHistory>(wall, $s, motion, parts, shear, dt, implicit_dt)
+            } else {
+                pass::<_, NoFriction>(wall, $s, motion, parts, shear, dt, implicit_dt)
+            }
+        };
+    }
+    match &wall.shape {
+        Shape::Plane(s) => dispatch!(s),
+        Shape::Cylinder(s) => dispatch!(s),
+        Shape::Cone(s) => dispatch!(s),
+        Shape::Mesh(s) => dispatch!(s),
     }
 }
 
-fn pass<S: Surface, T: Tangential>(wall: &Wall, surface: &S, t: f64, parts: &mut Particles, shear: &mut [Vec3], dt: f64) {
-    let (offset, wall_velocity) = wall.motion.at(t);
+fn pass<S: Surface, T: Tangential>(
+    wall: &Wall,
+    surface: &S,
+    (offset, wall_velocity): (Vec3, Vec3),
+    parts: &mut Particles,
+    shear: &mut [Vec3],
+    dt: f64,
+    implicit_dt: f64,
+) {
     let arm_factor = wall.arm.overlap_factor();
     let params = wall.params;
     let Particles { position, velocity, omega, radius, mass, force, torque, .. } = parts;
@@ -40,7 +61,7 @@ fn pass<S: Surface, T: Tangential>(wall: &Wall, surface: &S, t: f64, parts: &mut
             };
             let geometry = ContactGeometry { normal, delta, reff: r, meff: mass[i], arm_i: r - arm_factor * delta, arm_j: 0.0 };
             let kin = Kinematics { v_i: velocity[i], omega_i: omega[i], v_j: wall_velocity, omega_j: Vec3::zeros() };
-            let out = hertz_mindlin::<T>(&params, &geometry, &kin, s, dt);
+            let out = hertz_mindlin::<T>(&params, &geometry, &kin, s, dt, implicit_dt);
             *f += out.force;
             if T::ACTIVE {
                 *tq += out.torque_i;

@@ -1,0 +1,204 @@
+"""The ``granrust`` command line.
+
+    granrust run SCENE.toml --out RUN.h5 [--threads N] [--quiet] [--checkpoint-every P] [--force]
+    granrust resume RUN.h5 [--threads N] [--quiet] [--checkpoint-every P]
+    granrust info RUN.h5
+    granrust analyze RUN.h5 --plots DIR
+    granrust demo --out DIR [--seconds S]
+
+``--checkpoint-every`` takes seconds of wall time (``600`` or ``600s``, the default) or a
+number of time steps (``20000steps``). Exit codes: 0 done, 1 I/O error, 2 bad scene or
+arguments, 3 the simulation diverged (the last checkpoint before it stays usable),
+130 interrupted by Ctrl-C (after writing a checkpoint).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+from typing import Sequence
+
+EXIT_OK, EXIT_IO, EXIT_SCENE, EXIT_DIVERGED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+#: The small scene of ``granrust demo`` when examples/vane.toml cannot be built here
+#: (its cone-based cylinder and vane need the scene builders): a vibrated box.
+DEMO_FALLBACK = """\
+[simulation]
+duration = 2.0
+dt = 1.35e-5
+seed = 1
+
+[container]
+kind = "box"
+size = [0.04, 0.04, 0.06]
+
+[drive]
+kind = "sine"
+frequency = 200.0
+gamma = 19.5
+
+[grains]
+count = 300
+fill = "pour"
+
+[record]
+collective_rotation = 5e-4
+angular_momentum = 5e-4
+center_of_mass = 5e-4
+kinetic_energy = 1e-3
+coordination = { interval = 5e-3, tolerance = 0.05 }
+frames = { interval = 5e-3, subset = 50 }
+"""
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="granrust", description="DEM simulations of vibrated granular matter.")
+    sub = p.add_subparsers(dest="verb", required=True, metavar="VERB")
+
+    def common(q: argparse.ArgumentParser) -> None:
+        q.add_argument("--threads", type=int, default=None, help="kernel threads (default: the scene's, 0 = all cores)")
+        q.add_argument("--quiet", action="store_true", help="no progress output")
+        q.add_argument("--checkpoint-every", default=None, metavar="P",
+                       help="checkpoint period: seconds of wall time (600, 600s; default 600) or steps (20000steps)")
+
+    r = sub.add_parser("run", help="run a scene file into an HDF5 run file")
+    r.add_argument("scene", help="scene file (TOML)")
+    r.add_argument("--out", required=True, help="run file to write (HDF5)")
+    r.add_argument("--force", action="store_true", help="overwrite an existing run file")
+    common(r)
+    s = sub.add_parser("resume", help="continue a run file from its last checkpoint")
+    s.add_argument("run", help="run file")
+    common(s)
+    i = sub.add_parser("info", help="summarise a run file")
+    i.add_argument("run", help="run file")
+    a = sub.add_parser("analyze", help="standard figures and a text summary of a run file")
+    a.add_argument("run", help="run file")
+    a.add_argument("--plots", required=True, help="directory for the PNG figures")
+    d = sub.add_parser("demo", help="a short vibrated run with figures, to try granrust")
+    d.add_argument("--out", required=True, help="directory for run.h5 and plots/")
+    d.add_argument("--seconds", type=float, default=5.0, help="wall time of the run (default 5 s)")
+    d.add_argument("--threads", type=int, default=None)
+    d.add_argument("--quiet", action="store_true")
+    return p
+
+
+def _report(result: object) -> int:
+    from granrust.driver import RunResult
+
+    assert isinstance(result, RunResult)
+    rate = f"{result.particle_steps_per_s:.3g} particle-steps/s"
+    if result.status == "complete":
+        print(f"{result.path}: complete, {result.step} steps ({rate}, {result.wall:.1f} s)", file=sys.stderr)
+        return EXIT_OK
+    if result.status == "interrupted":
+        print(f"{result.path}: stopped at step {result.step} of {result.n_steps}; checkpoint written, "
+              f"continue with: granrust resume {result.path}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    err = result.error
+    from granrust.runfile import read_checkpoint, checkpoint_path
+
+    ck = read_checkpoint(checkpoint_path(result.path))
+    where = f"step {getattr(err, 'step', '?')}, grain {getattr(err, 'particle', '?')}"
+    print(f"{result.path}: the simulation diverged at {where}: {err}\n"
+          f"  samples up to the fault are in the file; the last checkpoint (step {ck.step if ck else '?'}) "
+          "is usable (granrust resume)", file=sys.stderr)
+    return EXIT_DIVERGED
+
+
+def _analyze(path: str, plots: str) -> str:
+    """analyze_file, on a clean copy when the file's writer was killed (HDF5 then refuses a
+    plain read-only open)."""
+    import h5py
+
+    from granrust.analysis.report import analyze_file
+
+    try:
+        with h5py.File(path, "r"):
+            pass
+    except OSError:
+        import tempfile
+
+        from granrust.runfile import RunFile, RunWriter
+
+        run = RunFile(path)
+        shapes = {}
+        with h5py.File(path, "r", swmr=True) as h5:
+            for name in h5["observables"]:
+                g = h5["observables"][name]
+                shapes[name] = {k: g[k].shape[1:] for k in g if k != "time"}
+            tags = h5["frames/tags"][()] if "frames" in h5 else None
+            if tags is not None:
+                shapes["frames"] = {k: h5["frames"][k].shape[1:] for k in ("position", "velocity", "omega")}
+            attrs = dict(h5.attrs)
+        with tempfile.TemporaryDirectory(prefix="granrust-analyze-") as tmpdir:
+            copy = os.path.join(tmpdir, os.path.basename(path))
+            w = RunWriter.create(copy, attrs=attrs, shapes=shapes, frame_tags=tags, copy_from=path,
+                                 counts=run.lengths)
+            w.publish()
+            w.close()
+            return analyze_file(copy, plots)
+    return analyze_file(path, plots)
+
+
+def _demo(out: str, seconds: float, threads: int | None, quiet: bool) -> int:
+    from granrust import driver, scenefile
+    from granrust.errors import SceneError
+
+    os.makedirs(out, exist_ok=True)
+    example = Path(__file__).resolve().parents[2] / "examples" / "vane.toml"
+    scene = None
+    if example.exists():
+        try:
+            scene = scenefile.load(example, overrides={"grains.count": 300, "simulation.duration": 2.0})
+            scenefile.build(scene)
+        except SceneError as exc:
+            if not quiet:
+                print(f"demo: {example.name} cannot be built here ({exc}); using a vibrated box", file=sys.stderr)
+            scene = None
+    if scene is None:
+        scene = scenefile.load(DEMO_FALLBACK)
+    path = os.path.join(out, "run.h5")
+    result = driver.execute(scene, path, threads=threads, quiet=quiet, wall_limit=seconds, force=True)
+    if result.status == "diverged":
+        return _report(result)
+    text = _analyze(path, os.path.join(out, "plots"))
+    print(text)
+    return EXIT_OK
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    from granrust import driver, runfile
+    from granrust.errors import SceneError
+
+    try:
+        if args.verb == "run":
+            return _report(driver.execute(args.scene, args.out, threads=args.threads, quiet=args.quiet,
+                                          checkpoint_every=args.checkpoint_every, force=args.force))
+        if args.verb == "resume":
+            result = driver.execute_resume(args.run, threads=args.threads, quiet=args.quiet,
+                                           checkpoint_every=args.checkpoint_every)
+            return _report(result)
+        if args.verb == "info":
+            print(runfile.open_run(args.run).summary())
+            return EXIT_OK
+        if args.verb == "analyze":
+            print(_analyze(args.run, args.plots))
+            return EXIT_OK
+        if args.verb == "demo":
+            return _demo(args.out, args.seconds, args.threads, args.quiet)
+    except SceneError as exc:
+        print(f"granrust {args.verb}: {exc}", file=sys.stderr)
+        return EXIT_SCENE
+    except (OSError, FileExistsError) as exc:
+        print(f"granrust {args.verb}: {exc}", file=sys.stderr)
+        return EXIT_IO
+    except KeyboardInterrupt:
+        print(f"granrust {args.verb}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    return EXIT_SCENE  # pragma: no cover - argparse rejects unknown verbs
+
+
+if __name__ == "__main__":
+    sys.exit(main())

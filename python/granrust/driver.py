@@ -1,0 +1,541 @@
+"""The run driver: steps the kernel in chunks, samples observables exactly, writes the run
+file and its checkpoints, resumes bitwise, reports progress and stops cleanly on Ctrl-C.
+
+Sampling is exact: a channel (an observable or the frames) recorded every ``k`` steps is
+sampled at steps 0, k, 2k, ... (see :func:`granrust.scenefile._every` for how ``k`` follows
+from the interval); the driver steps the kernel exactly to the next step at which some
+channel is due (or a checkpoint, the end, or a chunk of about a quarter of a second of wall
+time for progress and Ctrl-C), then reads the due observables. Nothing is averaged.
+
+Observables come from the kernel (``System.observe(name)``, with ``System.track(...)``
+called before stepping for those that accumulate every step) when the kernel provides them.
+Until then the instantaneous ones are computed here from the state arrays at sample time
+only (:class:`Observers`): ``collective_rotation`` (Omega_c, eq. 3.1; Theta_c, eq. 3.2, as
+the mean unwrapped angle travelled about the axis, which is the exact integral of Omega_c
+provided no grain turns by more than pi about the axis between two samples),
+``angular_momentum``, ``center_of_mass``, ``kinetic_energy``, ``coordination``.
+Unrecorded observables are never computed.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import sys
+import time as _time
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+
+from granrust import runfile, scenefile
+from granrust.errors import SceneError, SimulationDiverged
+
+#: Default checkpoint period, seconds of wall time.
+DEFAULT_CHECKPOINT_WALL = 600.0
+#: Buffered samples are flushed to the file at least this often (wall seconds) ...
+FLUSH_WALL = 5.0
+#: ... or when this many samples, or bytes, are pending.
+FLUSH_SAMPLES = 50_000
+FLUSH_BYTES = 64 << 20
+#: Target wall time of one kernel call (progress and Ctrl-C granularity).
+CHUNK_WALL = 0.25
+#: Observables the Python side can compute from the state when the kernel cannot.
+PYTHON_OBSERVABLES = ("collective_rotation", "angular_momentum", "center_of_mass", "kinetic_energy", "coordination")
+
+
+def _version() -> str:
+    import granrust
+
+    try:
+        from granrust import _core
+        core = getattr(_core, "__version__", "")
+    except ImportError:  # pragma: no cover - the driver needs the kernel anyway
+        core = ""
+    return granrust.__version__ + (f" (core {core})" if core and core != granrust.__version__ else "")
+
+
+# ----------------------------------------------------------------------------- schedule
+@dataclass(frozen=True)
+class CheckpointEvery:
+    """Checkpoint period: ``seconds`` of wall time or every ``steps`` time steps."""
+
+    seconds: float | None = DEFAULT_CHECKPOINT_WALL
+    steps: int | None = None
+
+    @classmethod
+    def parse(cls, text: str | float | int | None) -> "CheckpointEvery":
+        """``"600"``/``"600s"`` -> wall seconds; ``"20000steps"`` -> steps."""
+        if text is None:
+            return cls()
+        if isinstance(text, (int, float)):
+            value, unit = float(text), "s"
+        else:
+            s = str(text).strip().lower()
+            unit = "steps" if s.endswith("steps") else "s"
+            num = s[:-5] if unit == "steps" else s.rstrip("s")
+            try:
+                value = float(num)
+            except ValueError:
+                raise SceneError(f"--checkpoint-every = {text!r}: expected seconds of wall time (e.g. 600 or 600s) "
+                                 "or a number of steps (e.g. 20000steps)") from None
+        if not value > 0 or not math.isfinite(value):
+            raise SceneError(f"--checkpoint-every = {text!r}: must be positive")
+        if unit == "steps":
+            if value != int(value):
+                raise SceneError(f"--checkpoint-every = {text!r}: a number of steps must be an integer")
+            return cls(seconds=None, steps=int(value))
+        return cls(seconds=value, steps=None)
+
+
+@dataclass
+class RunResult:
+    """What a run ended with: ``status`` is "complete", "interrupted" (Ctrl-C or wall-time
+    limit; resumable) or "diverged" (``error`` holds the kernel's SimulationDiverged)."""
+
+    path: str
+    status: str
+    step: int
+    n_steps: int
+    wall: float
+    particle_steps_per_s: float
+    error: BaseException | None = None
+
+
+# ----------------------------------------------------------------------------- observables
+class Observers:
+    """Samples the recorded observables of a built scene, from the kernel when it provides
+    them, else from the state arrays (see the module docstring). Holds the Python-side
+    trackers (unwrapped angles for Theta_c), which :meth:`state` and :meth:`set_state`
+    save in and restore from a checkpoint."""
+
+    def __init__(self, built: scenefile.Built, record: Mapping[str, Any]) -> None:
+        self.built = built
+        self.system = built.system
+        self.names = [n for n in record if n != "frames"]
+        self.record = record
+        self.axis = np.asarray(built.axis, dtype=np.float64)
+        self.kernel = self._kernel_observables()
+        missing = [n for n in self.names if n not in self.kernel and n not in PYTHON_OBSERVABLES]
+        if missing:
+            raise SceneError(f"[record].{missing[0]} needs the kernel's System.observe({missing[0]!r}), which this "
+                             "installation does not provide yet")
+        self.wall_index = None
+        if "wall_force" in record:
+            wall = record["wall_force"]["wall"]
+            if wall not in built.walls:
+                raise SceneError(f"[record].wall_force.wall = {wall!r}: the container has walls "
+                                 f"{', '.join(map(repr, built.walls)) or '(none named)'}")
+            self.wall_index = built.walls[wall]
+        self.tolerance = record.get("coordination", {}).get("tolerance", 0.0)
+        if self.kernel and hasattr(self.system, "track"):
+            self.system.track(sorted(self.kernel), axis=tuple(map(float, self.axis)), wall=self.wall_index,
+                              tolerance=self.tolerance)
+        self._theta_prev: np.ndarray | None = None
+        self._theta_acc: np.ndarray | None = None
+        self._box = self._periodic_box()
+        if "coordination" in self.names and "coordination" not in self.kernel:
+            import scipy.spatial  # noqa: F401  (imported before the file exists, not at the first sample)
+
+    def _kernel_observables(self) -> set[str]:
+        """The recorded observables the kernel computes: all, once it has ``observe``, except
+        those it lists as unsupported (``System.observables``, if it advertises them)."""
+        if not hasattr(self.system, "observe"):
+            return set()
+        supported = getattr(self.system, "observables", None)
+        if supported is None:
+            return set(self.names)
+        return {n for n in self.names if n in set(supported)}
+
+    def _periodic_box(self) -> tuple[np.ndarray, np.ndarray] | None:
+        periodic = np.asarray(getattr(self.system, "periodic", (False, False, False)), dtype=bool)
+        if not periodic.any():
+            return None
+        domain = getattr(self.system, "domain", None)
+        if domain is None:
+            raise SceneError("a periodic system needs its domain to compute coordination")
+        lo, hi = (np.asarray(x, dtype=np.float64) for x in domain)
+        return periodic, hi - lo
+
+    # -- trackers -------------------------------------------------------------------
+    def state(self) -> dict:
+        if self._theta_acc is None:
+            return {}
+        return {"theta_prev": self._theta_prev.copy(), "theta_acc": self._theta_acc.copy()}
+
+    def set_state(self, state: Mapping[str, Any]) -> None:
+        if "theta_acc" in state:
+            self._theta_prev = np.asarray(state["theta_prev"], dtype=np.float64).copy()
+            self._theta_acc = np.asarray(state["theta_acc"], dtype=np.float64).copy()
+
+    # -- sampling -------------------------------------------------------------------
+    def sample(self, name: str) -> dict[str, Any]:
+        if name in self.kernel:
+            return self.system.observe(name)
+        return getattr(self, f"_py_{name}")()
+
+    def _relative(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        r = self.system.unwrapped_position
+        return r[:, 0] - self.axis[0], r[:, 1] - self.axis[1], self.system.velocity
+
+    def _py_collective_rotation(self) -> dict[str, float]:
+        x, y, v = self._relative()
+        r2 = x * x + y * y
+        thetadot = np.divide(x * v[:, 1] - y * v[:, 0], r2, out=np.zeros_like(r2), where=r2 > 0)
+        theta = np.arctan2(y, x)
+        if self._theta_acc is None:
+            self._theta_prev, self._theta_acc = theta, np.zeros_like(theta)
+        else:
+            d = theta - self._theta_prev
+            d -= 2 * np.pi * np.round(d / (2 * np.pi))
+            self._theta_acc = self._theta_acc + d
+            self._theta_prev = theta
+        return {"omega_c": float(np.mean(thetadot)), "theta_c": float(np.mean(self._theta_acc))}
+
+    def _py_angular_momentum(self) -> dict[str, float]:
+        x, y, v = self._relative()
+        m = self.system.mass
+        rad = self.system.radius
+        return {"m_ax": float(np.sum(m * (x * v[:, 1] - y * v[:, 0]))),
+                "m_rot": float(np.sum(0.4 * m * rad * rad * self.system.omega[:, 2]))}
+
+    def _py_center_of_mass(self) -> dict[str, np.ndarray]:
+        m = self.system.mass
+        total = m.sum()
+        return {"position": (m[:, None] * self.system.unwrapped_position).sum(axis=0) / total,
+                "velocity": (m[:, None] * self.system.velocity).sum(axis=0) / total}
+
+    def _py_kinetic_energy(self) -> dict[str, float]:
+        tr, rot = self.system.kinetic_energy()
+        return {"translational": float(tr), "rotational": float(rot)}
+
+    def _py_coordination(self) -> dict[str, float]:
+        """Z = N^-1 sum_ij Theta(R_i + R_j + delta - |r_ij|) (sec. 5.2.1), delta = tolerance R_min."""
+        from scipy.spatial import cKDTree
+
+        pos = self.system.position
+        rad = self.system.radius
+        n = len(pos)
+        if n < 2:
+            return {"z": 0.0}
+        delta = self.tolerance * float(rad.min())
+        cutoff = 2 * float(rad.max()) + delta
+        lo = pos.min(axis=0)
+        shifted = pos - lo
+        boxsize = shifted.max(axis=0) + 2 * cutoff + 1.0
+        if self._box is not None:
+            periodic, length = self._box
+            boxsize = np.where(periodic, length, boxsize)
+            shifted = np.where(periodic, np.mod(shifted, length), shifted)
+        pairs = cKDTree(shifted, boxsize=boxsize).query_pairs(cutoff, output_type="ndarray")
+        if len(pairs) == 0:
+            return {"z": 0.0}
+        d = pos[pairs[:, 1]] - pos[pairs[:, 0]]
+        if self._box is not None:
+            periodic, length = self._box
+            d = np.where(periodic, d - length * np.round(d / length), d)
+        dist = np.sqrt(np.einsum("ij,ij->i", d, d))
+        touching = dist < rad[pairs[:, 0]] + rad[pairs[:, 1]] + delta
+        return {"z": 2.0 * float(np.count_nonzero(touching)) / n}
+
+
+# ----------------------------------------------------------------------------- the run
+class _Progress:
+    def __init__(self, n_steps: int, start: int, n_grains: int, quiet: bool) -> None:
+        self.n_steps, self.n_grains, self.quiet = n_steps, n_grains, quiet
+        self.t0 = _time.perf_counter()
+        self.start = start
+        self.last = self.t0
+        self.bar = None
+        self.residual: float | None = None
+        if not quiet and sys.stderr.isatty():
+            from tqdm import tqdm
+            self.bar = tqdm(total=n_steps, initial=start, unit="step", dynamic_ncols=True, file=sys.stderr,
+                            smoothing=0.05)
+        self._shown = start
+
+    def update(self, step: int, sim_time: float, force: bool = False) -> None:
+        if self.quiet:
+            return
+        now = _time.perf_counter()
+        period = 0.5 if self.bar is not None else 10.0
+        if not force and now - self.last < period:
+            return
+        self.last = now
+        rate = (step - self.start) / max(now - self.t0, 1e-9)
+        extra = f", residual {self.residual:.3g} J" if self.residual is not None else ""
+        text = f"{rate * self.n_grains:.3g} particle-steps/s, t = {sim_time:.5g} s{extra}"
+        if self.bar is not None:
+            self.bar.update(step - self._shown)
+            self._shown = step
+            self.bar.set_postfix_str(text, refresh=True)
+        else:
+            eta = (self.n_steps - step) / rate if rate > 0 else float("inf")
+            print(f"step {step}/{self.n_steps} ({100 * step / max(self.n_steps, 1):.1f} %), {rate:.4g} steps/s, "
+                  f"{text}, ETA {eta:.0f} s", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+class _Interrupt:
+    """SIGINT (Ctrl-C) and SIGTERM (a batch system's stop) -> a flag checked between kernel
+    calls (the kernel's own signal check then runs this handler instead of raising); the
+    previous handlers are restored on exit."""
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self) -> None:
+        self.hit = False
+        self._old: dict = {}
+
+    def __enter__(self) -> "_Interrupt":
+        if _is_main_thread():
+            self._old = {s: signal.signal(s, self._handle) for s in self.SIGNALS}
+        return self
+
+    def _handle(self, signum: int, frame: Any) -> None:
+        if self.hit:  # a second Ctrl-C: stop now
+            raise KeyboardInterrupt
+        self.hit = True
+
+    def __exit__(self, *exc: Any) -> None:
+        for s, old in self._old.items():
+            signal.signal(s, old)
+
+
+def _is_main_thread() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
+
+
+class _Run:
+    """One run or resumed run of a scene into a file."""
+
+    def __init__(self, scene: scenefile.Scene, out: str, *, threads: int | None, quiet: bool,
+                 checkpoint_every: CheckpointEvery, wall_limit: float | None, stop_step: int | None = None) -> None:
+        self.scene = scene
+        self.stop_step = stop_step
+        self.out = os.fspath(out)
+        self.ckpt_path = runfile.checkpoint_path(self.out)
+        self.quiet = quiet
+        self.every = checkpoint_every
+        self.wall_limit = wall_limit
+        self.built = scenefile.build(scene, threads=threads)
+        self.system = self.built.system
+        rec = scene.resolved["record"]
+        self.observers = Observers(self.built, rec)
+        self.n = int(self.system.n)
+        self.n_steps = scene.n_steps
+        self.period = {name: int(entry["every"]) for name, entry in rec.items()}
+        self.next = {name: 0 for name in self.period}
+        self.shapes = {name: runfile.field_shapes(name, self.n) for name in self.observers.names}
+        self.tags = None
+        if "frames" in rec:
+            subset = rec["frames"]["subset"]
+            if subset == "all" or subset >= self.n:
+                self.tags = np.arange(self.n)
+            else:
+                rng = np.random.default_rng(scene.resolved["simulation"]["seed"] + 7919)
+                self.tags = np.sort(rng.choice(self.n, size=subset, replace=False))
+            self.shapes["frames"] = {f: (len(self.tags), 3) for f in runfile.FRAME_FIELDS}
+        resolved = dict(scene.resolved, build=self.built.info, version=_version())
+        self.attrs = {
+            "scene": scene.text, "resolved": json.dumps(resolved, sort_keys=True), "version": _version(),
+            "seed": int(scene.resolved["simulation"]["seed"]), "axis_origin": np.asarray(self.built.axis, dtype=np.float64),
+            "dt": float(scene.dt), "n_steps": int(self.n_steps), "n_grains": self.n,
+        }
+        self.writer: runfile.RunWriter | None = None
+        self.wall_before = 0.0
+        self.progress: _Progress | None = None
+
+    # -- file and checkpoint -------------------------------------------------------
+    def create(self, force: bool) -> None:
+        if os.path.exists(self.out) and not force:
+            raise FileExistsError(f"{self.out} exists: resume it with `granrust resume {self.out}` or pass --force "
+                                  "to overwrite")
+        for stale in (self.ckpt_path, self.ckpt_path + ".tmp"):
+            if os.path.exists(stale):
+                os.remove(stale)
+        self.writer = runfile.RunWriter.create(self.out, attrs=self.attrs, shapes=self.shapes, frame_tags=self.tags)
+        self.checkpoint("running")
+        self.writer.publish()
+
+    def reopen(self, ckpt: runfile.Checkpoint) -> None:
+        self.system.restore(ckpt.state)
+        self.observers.set_state(ckpt.driver.get("arrays", {}))
+        self.next = {k: int(v) for k, v in ckpt.driver["next"].items()}
+        self.wall_before = float(ckpt.driver.get("wall", 0.0))
+        if int(self.system.step) != ckpt.step:
+            raise SceneError(f"{self.ckpt_path}: restored step {self.system.step} != checkpoint step {ckpt.step}")
+        self.writer = runfile.RunWriter.create(self.out, attrs=self.attrs, shapes=self.shapes, frame_tags=self.tags,
+                                               copy_from=self.out, counts=ckpt.driver["counts"])
+        self.writer.publish()
+
+    def checkpoint(self, status: str, wall: float = 0.0) -> None:
+        self.writer.flush()
+        driver = {"step": int(self.system.step), "time": float(self.system.time), "next": dict(self.next),
+                  "counts": dict(self.writer.counts), "wall": self.wall_before + wall, "n_steps": self.n_steps,
+                  "arrays": self.observers.state()}
+        runfile.write_checkpoint(self.ckpt_path, runfile.Checkpoint(
+            state=self.system.snapshot(), driver=driver, scene=self.scene.text,
+            resolved=json.dumps(self.scene.resolved, sort_keys=True), status=status))
+
+    # -- the loop ------------------------------------------------------------------
+    def sample_due(self, step: int) -> None:
+        t = float(self.system.time)
+        for name, nxt in self.next.items():
+            if nxt != step:
+                continue
+            if name == "frames":
+                s = self.system
+                self.writer.append("frames", t, {"position": s.unwrapped_position[self.tags],
+                                                 "velocity": s.velocity[self.tags], "omega": s.omega[self.tags]},
+                                   step=step)
+            else:
+                values = self.observers.sample(name)
+                self.writer.append(name, t, values)
+                if name == "energy_balance" and self.progress is not None:
+                    self.progress.residual = float(values["residual"])
+            self.next[name] = nxt + self.period[name]
+
+    def loop(self) -> RunResult:
+        system = self.system
+        step = int(system.step)
+        start_step = step
+        t0 = _time.perf_counter()
+        last_flush = last_ckpt = t0
+        chunk = 64
+        self.progress = _Progress(self.n_steps, step, self.n, self.quiet)
+        status, error = "complete", None
+        with _Interrupt() as interrupt:
+            try:
+                self.sample_due(step)
+                while step < self.n_steps:
+                    target = min([self.n_steps, step + chunk, *(v for v in self.next.values() if v > step)])
+                    if self.stop_step is not None and self.stop_step > step:
+                        target = min(target, self.stop_step)
+                    if self.every.steps is not None:
+                        target = min(target, (step // self.every.steps + 1) * self.every.steps)
+                    c0 = _time.perf_counter()
+                    system.run(target - step)
+                    elapsed = _time.perf_counter() - c0
+                    if target - step >= chunk // 2:
+                        chunk = int(min(max(16, (target - step) * CHUNK_WALL / max(elapsed, 1e-6)), 1 << 22))
+                    step = int(system.step)
+                    self.sample_due(step)
+                    now = _time.perf_counter()
+                    if self.every.steps is not None and step % self.every.steps == 0 and step < self.n_steps:
+                        self.checkpoint("running", now - t0)
+                        last_flush = now
+                    elif self.every.seconds is not None and now - last_ckpt >= self.every.seconds:
+                        self.checkpoint("running", now - t0)
+                        last_ckpt = last_flush = now
+                    elif now - last_flush >= FLUSH_WALL or self.writer.pending >= FLUSH_SAMPLES \
+                            or self.writer.pending_bytes >= FLUSH_BYTES:
+                        self.writer.flush()
+                        last_flush = now
+                    self.progress.update(step, float(system.time))
+                    if interrupt.hit or (self.wall_limit is not None and now - t0 >= self.wall_limit) \
+                            or (self.stop_step is not None and step >= self.stop_step):
+                        status = "interrupted"
+                        break
+            except SimulationDiverged as exc:
+                status, error = "diverged", exc
+            finally:
+                self.progress.update(int(system.step), float(system.time), force=True)
+                self.progress.close()
+        wall = _time.perf_counter() - t0
+        if status == "diverged":
+            self.writer.close()  # the samples so far; the last checkpoint stays the one before the fault
+        else:
+            self.checkpoint(status, wall)
+            self.writer.close()
+        done = int(system.step) - start_step
+        return RunResult(path=self.out, status=status, step=int(system.step), n_steps=self.n_steps, wall=wall,
+                         particle_steps_per_s=done * self.n / max(wall, 1e-9), error=error)
+
+
+# ----------------------------------------------------------------------------- entry points
+def _as_scene(scene: Any, overrides: Mapping[str, Any] | None) -> scenefile.Scene:
+    if isinstance(scene, scenefile.Scene):
+        if overrides:
+            raise SceneError("overrides need a scene file, text or mapping, not a loaded Scene")
+        return scene
+    return scenefile.load(scene, overrides=overrides)
+
+
+def execute(scene: Any, out: str | os.PathLike, *, threads: int | None = None, quiet: bool = True,
+            checkpoint_every: Any = None, wall_limit: float | None = None, force: bool = False,
+            overrides: Mapping[str, Any] | None = None, stop_step: int | None = None) -> RunResult:
+    """Run a scene into ``out`` and report how it ended (the CLI's ``run``). ``wall_limit``
+    (s) or ``stop_step`` end the run early, resumable, with status "interrupted"."""
+    sc = _as_scene(scene, overrides)
+    every = checkpoint_every if isinstance(checkpoint_every, CheckpointEvery) else CheckpointEvery.parse(checkpoint_every)
+    run = _Run(sc, os.fspath(out), threads=threads, quiet=quiet, checkpoint_every=every, wall_limit=wall_limit,
+               stop_step=stop_step)
+    run.create(force)
+    return run.loop()
+
+
+def execute_resume(path: str | os.PathLike, *, threads: int | None = None, quiet: bool = True,
+                   checkpoint_every: Any = None, wall_limit: float | None = None,
+                   stop_step: int | None = None) -> RunResult:
+    """Continue ``path`` from its last checkpoint (the CLI's ``resume``). A file whose run
+    was killed before its first checkpoint is started again from its scene."""
+    path = os.fspath(path)
+    every = checkpoint_every if isinstance(checkpoint_every, CheckpointEvery) else CheckpointEvery.parse(checkpoint_every)
+    ckpt = runfile.read_checkpoint(runfile.checkpoint_path(path))
+    if ckpt is None:
+        if not os.path.exists(path):
+            raise FileNotFoundError(f"{path}: no such run file")
+        with runfile.open_h5(path) as h5:
+            text = runfile._text(h5.attrs["scene"])
+            resolved = json.loads(runfile._text(h5.attrs["resolved"]))
+        scene = scenefile.Scene(text=text, resolved=_scene_part(resolved))
+        run = _Run(scene, path, threads=threads, quiet=quiet, checkpoint_every=every, wall_limit=wall_limit,
+                   stop_step=stop_step)
+        run.create(force=True)
+        return run.loop()
+    scene = scenefile.Scene(text=ckpt.scene, resolved=json.loads(ckpt.resolved))
+    if ckpt.status == "complete":
+        return RunResult(path=path, status="complete", step=ckpt.step, n_steps=scene.n_steps, wall=0.0,
+                         particle_steps_per_s=0.0)
+    run = _Run(scene, path, threads=threads, quiet=quiet, checkpoint_every=every, wall_limit=wall_limit,
+               stop_step=stop_step)
+    run.reopen(ckpt)
+    return run.loop()
+
+
+def _scene_part(resolved: dict) -> dict:
+    return {k: v for k, v in resolved.items() if k not in ("build", "version")}
+
+
+def _finish(result: RunResult) -> runfile.RunFile:
+    if result.status == "diverged":
+        raise result.error
+    if result.status == "interrupted" and result.step < result.n_steps:
+        raise KeyboardInterrupt(f"run interrupted at step {result.step} of {result.n_steps}; the checkpoint is "
+                                f"written, continue with granrust.resume({result.path!r})")
+    return runfile.open_run(result.path)
+
+
+def run(scene: Any, out: str | os.PathLike, *, threads: int | None = None, quiet: bool = False,
+        checkpoint_every: Any = None, force: bool = False, overrides: Mapping[str, Any] | None = None,
+        wall_limit: float | None = None) -> runfile.RunFile:
+    """Run a scene (path to a TOML file, TOML text, a mapping or a loaded Scene) into the
+    HDF5 file ``out`` and return it opened (``granrust.run``). Ctrl-C writes a checkpoint
+    and raises KeyboardInterrupt; a diverging run raises SimulationDiverged (its step and
+    grain) after the samples so far are written."""
+    return _finish(execute(scene, out, threads=threads, quiet=quiet, checkpoint_every=checkpoint_every,
+                           force=force, overrides=overrides, wall_limit=wall_limit))
+
+
+def resume(path: str | os.PathLike, *, threads: int | None = None, quiet: bool = False,
+           checkpoint_every: Any = None, wall_limit: float | None = None) -> runfile.RunFile:
+    """Continue a run file from its last checkpoint and return it opened (``granrust.resume``)."""
+    return _finish(execute_resume(path, threads=threads, quiet=quiet, checkpoint_every=checkpoint_every,
+                                  wall_limit=wall_limit))

@@ -1,0 +1,805 @@
+"""Scene files (TOML): schema, validation, thesis defaults, and the scene -> System build.
+
+A scene file describes everything a run needs; ``docs/scene-format.md`` is the reference of
+every key. :func:`load` parses and validates the file *before anything runs*: unknown keys
+(with a "did you mean" suggestion), wrong types, missing required values and out-of-range
+numbers raise :class:`granrust.errors.SceneError` naming the key, e.g.
+``[grains].count = -5: must be a positive integer``. The result is a :class:`Scene` holding
+the text as given and the *resolved* scene (every omitted value filled with its thesis
+default, appendix A table A.1), which the driver writes to the run file.
+
+:func:`build` turns a resolved scene into a :class:`Built` (a :class:`granrust.System` plus
+the metadata the driver needs: axis of the container, the bottom wall's index). Containers
+are built by the scene builders of :mod:`granrust.scenes` when they are available; the plane-
+walled containers (``box``, ``periodic_box``, ``quasi2d``) have a direct path here.
+"""
+from __future__ import annotations
+
+import copy
+import difflib
+import inspect
+import json
+import math
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Iterable, Mapping
+
+import numpy as np
+
+from granrust.errors import SceneError
+
+#: Observables a scene may record (the HDF5 contract of DESIGN.md) and their options.
+OBSERVABLE_OPTIONS: dict[str, tuple[str, ...]] = {
+    "vane": (),
+    "lid": (),
+    "collective_rotation": (),
+    "angular_momentum": (),
+    "center_of_mass": (),
+    "kinetic_energy": (),
+    "coordination": ("tolerance",),
+    "wall_force": ("wall",),
+    "energy_balance": (),
+}
+
+#: Relative tolerance of the sampling rule: an interval must lie within 1 % of a whole
+#: number k >= 1 of time steps; samples are then taken exactly every k steps.
+SAMPLING_TOLERANCE = 0.01
+
+#: Thesis defaults (appendix A, table A.1). Steel is softened by three orders of magnitude.
+STEEL = {"name": "steel", "radius": 0.002, "density": 8000.0, "young": 210e6, "poisson": 0.293}
+STEEL_STEEL = {"kn": 153e6, "kt": 190e6, "gamma_n": 3.1e4, "gamma_t": 9.3e3, "mu": 0.5}
+STEEL_WALL = {"kn": 617e5, "kt": 725e5, "gamma_n": 1.2e7, "gamma_t": 1.0e5, "mu": 0.5}
+DEFAULT_DT_FRACTION = 0.2
+DEFAULT_FREQUENCY = 200.0
+DEFAULT_NOISE_BAND = (200.0, 400.0)
+#: Lid mass (sec. 6.2) and vane torque used by the chapter-6 set-up.
+DEFAULT_LID_MASS = 0.218
+HEX_DEFECTS = ("BL", "BR", "TL", "TR", "SD", "ND")
+
+_REQUIRED = object()
+
+
+# ----------------------------------------------------------------------------- checking
+def _kind_name(value: Any) -> str:
+    if isinstance(value, bool):
+        return "a boolean"
+    if isinstance(value, int):
+        return "an integer"
+    if isinstance(value, float):
+        return "a float"
+    if isinstance(value, str):
+        return "a string"
+    if isinstance(value, list):
+        return "an array"
+    if isinstance(value, dict):
+        return "a table"
+    return type(value).__name__
+
+
+class _Table:
+    """One TOML table being validated: remembers its path for error messages and rejects
+    keys that are not in ``allowed``."""
+
+    def __init__(self, path: str, data: Any, allowed: Iterable[str]) -> None:
+        if not isinstance(data, dict):
+            raise SceneError(f"{path} must be a table, got {_kind_name(data)}")
+        self.path = path
+        self.data = data
+        allowed = tuple(allowed)
+        for key in data:
+            if key not in allowed:
+                close = difflib.get_close_matches(key, allowed, n=1)
+                hint = f" (did you mean '{close[0]}'?)" if close else f" (expected one of: {', '.join(allowed)})"
+                raise SceneError(f"unknown key {self.key(key)}{hint}")
+
+    def key(self, key: str) -> str:
+        return f"{self.path}.{key}"
+
+    def has(self, key: str) -> bool:
+        return key in self.data
+
+    def raw(self, key: str, default: Any = _REQUIRED) -> Any:
+        if key in self.data:
+            return self.data[key]
+        if default is _REQUIRED:
+            raise SceneError(f"missing required key {self.key(key)}")
+        return default
+
+    def float(self, key: str, default: Any = _REQUIRED, *, lo: float | None = 0.0, lo_open: bool = True,
+              hi: float | None = None) -> float:
+        value = self.raw(key, default)
+        if value is None:
+            return None  # type: ignore[return-value]
+        return _check_float(self.key(key), value, lo=lo, lo_open=lo_open, hi=hi)
+
+    def int(self, key: str, default: Any = _REQUIRED, *, lo: int = 1) -> int:
+        value = self.raw(key, default)
+        return _check_int(self.key(key), value, lo=lo)
+
+    def bool(self, key: str, default: Any = _REQUIRED) -> bool:
+        value = self.raw(key, default)
+        if not isinstance(value, bool):
+            raise SceneError(f"{self.key(key)} = {value!r}: expected true or false, got {_kind_name(value)}")
+        return value
+
+    def str(self, key: str, default: Any = _REQUIRED, *, choices: Iterable[str] | None = None) -> str:
+        value = self.raw(key, default)
+        if not isinstance(value, str):
+            raise SceneError(f"{self.key(key)} = {value!r}: expected a string, got {_kind_name(value)}")
+        if choices is not None and value not in tuple(choices):
+            choices = tuple(choices)
+            close = difflib.get_close_matches(value, choices, n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise SceneError(f"{self.key(key)} = {value!r}: expected one of {', '.join(map(repr, choices))}{hint}")
+        return value
+
+    def floats(self, key: str, default: Any = _REQUIRED, *, length: int | None = None,
+               lo: float | None = 0.0, lo_open: bool = True) -> list[float]:
+        value = self.raw(key, default)
+        if value is None:
+            return None  # type: ignore[return-value]
+        if not isinstance(value, list):
+            raise SceneError(f"{self.key(key)} = {value!r}: expected an array of numbers, got {_kind_name(value)}")
+        if length is not None and len(value) != length:
+            raise SceneError(f"{self.key(key)} = {value!r}: expected {length} numbers, got {len(value)}")
+        if length is None and not value:
+            raise SceneError(f"{self.key(key)} = []: expected at least one number")
+        return [_check_float(f"{self.key(key)}[{i}]", v, lo=lo, lo_open=lo_open) for i, v in enumerate(value)]
+
+
+def _check_float(path: str, value: Any, *, lo: float | None = 0.0, lo_open: bool = True,
+                 hi: float | None = None) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise SceneError(f"{path} = {value!r}: expected a number, got {_kind_name(value)}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise SceneError(f"{path} = {value}: must be finite")
+    if lo is not None and (value <= lo if lo_open else value < lo):
+        raise SceneError(f"{path} = {value:g}: must be {'>' if lo_open else '>='} {lo:g}")
+    if hi is not None and value > hi:
+        raise SceneError(f"{path} = {value:g}: must be <= {hi:g}")
+    return value
+
+
+def _check_int(path: str, value: Any, *, lo: int = 1) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise SceneError(f"{path} = {value!r}: expected an integer, got {_kind_name(value)}")
+    if value < lo:
+        what = "a positive integer" if lo == 1 else f"an integer >= {lo}"
+        raise SceneError(f"{path} = {value}: must be {what}")
+    return value
+
+
+def _contact_row(t: _Table, defaults: Mapping[str, float]) -> dict[str, float]:
+    out = {}
+    for k in ("kn", "kt", "gamma_n", "gamma_t", "mu"):
+        out[k] = t.float(k, defaults[k], lo=0.0, lo_open=(k == "kn"))
+    return out
+
+
+# ----------------------------------------------------------------------------- the scene
+@dataclass(frozen=True)
+class Scene:
+    """A validated scene: ``text`` as given (TOML) and ``resolved`` (every value, JSON-able).
+    ``source`` is the file it came from, if any."""
+
+    text: str
+    resolved: dict
+    source: str | None = None
+
+    @property
+    def dt(self) -> float:
+        return self.resolved["simulation"]["dt"]
+
+    @property
+    def n_steps(self) -> int:
+        return self.resolved["simulation"]["n_steps"]
+
+    def resolved_json(self) -> str:
+        return json.dumps(self.resolved, sort_keys=True)
+
+
+def load(source: str | Path | Mapping, *, overrides: Mapping[str, Any] | None = None) -> Scene:
+    """Parse and validate a scene: a path to a ``.toml`` file, TOML text, or an already
+    parsed mapping. ``overrides`` maps dotted keys to values replacing those of the file
+    (``{"simulation.duration": 0.1, "grains.count": 300}``), validated like the file."""
+    path = None
+    if isinstance(source, Mapping):
+        data = copy.deepcopy(dict(source))
+        text = _to_toml(data)
+    else:
+        if isinstance(source, Path) or (isinstance(source, str) and "\n" not in source and source.endswith(".toml")):
+            path = str(source)
+            try:
+                text = Path(source).read_text()
+            except OSError as exc:
+                raise SceneError(f"cannot read scene file {source}: {exc.strerror}") from None
+        else:
+            text = str(source)
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            where = f" in {path}" if path else ""
+            raise SceneError(f"scene file is not valid TOML{where}: {exc}") from None
+    if overrides:
+        for dotted, value in overrides.items():
+            node = data
+            *parents, last = dotted.split(".")
+            for p in parents:
+                node = node.setdefault(p, {})
+            node[last] = value
+        text = text + "\n# overrides: " + json.dumps(dict(overrides), sort_keys=True) + "\n"
+    return Scene(text=text, resolved=resolve(data), source=path)
+
+
+_SECTIONS = ("simulation", "species", "contact", "container", "drive", "grains", "vane", "lid", "record")
+
+
+def resolve(data: Mapping) -> dict:
+    """Validate a parsed scene and fill in defaults; returns the resolved scene (JSON-able)."""
+    root = _Table("scene", data, _SECTIONS)
+    for section in ("simulation", "container", "drive", "grains", "vane", "lid", "record"):
+        if section in data and not isinstance(data[section], dict):
+            raise SceneError(f"[{section}] must be a table, got {_kind_name(data[section])}"
+                             + (" (write [section], not [[section]])" if isinstance(data[section], list) else ""))
+    for section in ("species", "contact"):
+        if section in data and not (isinstance(data[section], list) and all(isinstance(x, dict) for x in data[section])):
+            raise SceneError(f"[[{section}]] must be an array of tables (write [[{section}]] for each entry)")
+    if "container" not in data:
+        raise SceneError("missing required section [container] (kind = \"cone_cylinder\", \"box\", \"quasi2d\" "
+                         "or \"periodic_box\")")
+    if "grains" not in data:
+        raise SceneError("missing required section [grains] (at least count = ...)")
+    if "simulation" not in data:
+        raise SceneError("missing required section [simulation] (at least duration = ...)")
+    del root
+    out: dict[str, Any] = {}
+    out["species"] = _resolve_species(data.get("species"))
+    names = [s["name"] for s in out["species"]]
+    out["contact"] = _resolve_contacts(data.get("contact", []), out["species"])
+    out["container"] = _resolve_container(data["container"])
+    out["drive"] = _resolve_drive(data.get("drive"))
+    out["grains"] = _resolve_grains(data["grains"], names, out["container"]["kind"])
+    out["vane"] = _resolve_vane(data["vane"]) if "vane" in data else None
+    out["lid"] = _resolve_lid(data["lid"]) if "lid" in data else None
+    if out["vane"] is not None and out["container"]["kind"] != "cone_cylinder":
+        raise SceneError(f"[vane] needs [container].kind = 'cone_cylinder', got '{out['container']['kind']}'")
+    if out["lid"] is not None and out["container"]["kind"] != "cone_cylinder":
+        raise SceneError(f"[lid] needs [container].kind = 'cone_cylinder', got '{out['container']['kind']}'")
+    out["simulation"] = _resolve_simulation(data["simulation"], out)
+    out["record"] = _resolve_record(data.get("record", {}), out)
+    out["seed"] = out["simulation"]["seed"]
+    out["dt"] = out["simulation"]["dt"]
+    out["rayleigh_time"] = out["simulation"]["rayleigh_time"]
+    return out
+
+
+def _resolve_species(raw: Any) -> list[dict]:
+    if raw is None:
+        steel = {k: v for k, v in STEEL.items() if k != "radius"}
+        return [dict(steel, radii=[STEEL["radius"]], fractions=[1.0])]
+    if not raw:
+        raise SceneError("[[species]] is empty: give at least one species (name, radius, density)")
+    out = []
+    for i, entry in enumerate(raw):
+        t = _Table(f"[[species]][{i}]", entry, ("name", "radius", "radii", "fractions", "density", "young", "poisson"))
+        name = t.str("name")
+        if name in [s["name"] for s in out]:
+            raise SceneError(f"{t.key('name')} = {name!r}: species names must be unique")
+        if t.has("radius") and t.has("radii"):
+            raise SceneError(f"{t.path}: give either radius or radii (+ fractions), not both")
+        if t.has("radius"):
+            radii, fractions = [t.float("radius")], [1.0]
+        elif t.has("radii"):
+            radii = t.floats("radii")
+            fractions = t.floats("fractions", [1.0 / len(radii)] * len(radii), length=len(radii), lo=0.0, lo_open=False)
+            if abs(sum(fractions) - 1.0) > 1e-9:
+                raise SceneError(f"{t.key('fractions')} = {fractions}: must sum to 1, got {sum(fractions):g}")
+        else:
+            raise SceneError(f"missing required key {t.key('radius')} (or radii + fractions)")
+        young = t.float("young", None)
+        poisson = t.float("poisson", None, lo=0.0, lo_open=True, hi=0.5)
+        if (young is None) != (poisson is None):
+            raise SceneError(f"{t.path}: give both young and poisson, or neither")
+        out.append({"name": name, "radii": radii, "fractions": fractions,
+                    "density": t.float("density", STEEL["density"]), "young": young, "poisson": poisson})
+    return out
+
+
+def _resolve_contacts(raw: list, species: list[dict]) -> list[dict]:
+    names = [s["name"] for s in species]
+    given: dict[tuple[int, int], dict] = {}
+    for i, entry in enumerate(raw):
+        t = _Table(f"[[contact]][{i}]", entry, ("pair", "kn", "kt", "gamma_n", "gamma_t", "mu"))
+        pair = t.raw("pair")
+        if not (isinstance(pair, list) and len(pair) == 2 and all(isinstance(p, str) for p in pair)):
+            raise SceneError(f"{t.key('pair')} = {pair!r}: expected two species names, e.g. [\"steel\", \"steel\"]")
+        idx = []
+        for p in pair:
+            if p not in names:
+                close = difflib.get_close_matches(p, names, n=1)
+                hint = f" (did you mean '{close[0]}'?)" if close else f" (species are: {', '.join(names)})"
+                raise SceneError(f"{t.key('pair')} names unknown species {p!r}{hint}")
+            idx.append(names.index(p))
+        key = (min(idx), max(idx))
+        if key in given:
+            raise SceneError(f"{t.key('pair')} = {pair}: this pair already has a [[contact]] entry")
+        a, b = species[key[0]], species[key[1]]
+        if not t.has("kn") and a["young"] is not None and b["young"] is not None:
+            from granrust import _core
+            kn, kt = _core.stiffness_from_materials(a["young"], a["poisson"], b["young"], b["poisson"])
+            row = {"kn": kn, "kt": kt, **{k: t.float(k, STEEL_STEEL[k], lo=0.0, lo_open=False)
+                                          for k in ("gamma_n", "gamma_t", "mu")}, "source": "eq. 2.5"}
+        else:
+            row = {**_contact_row(t, STEEL_STEEL), "source": "given" if t.has("kn") else "table A.1"}
+        given[key] = row
+    out = []
+    for a in range(len(species)):
+        for b in range(a, len(species)):
+            row = given.get((a, b), {**STEEL_STEEL, "source": "table A.1"})
+            out.append({"pair": [names[a], names[b]], **row})
+    return out
+
+
+_CONTAINER_KEYS = {
+    "cone_cylinder": ("diameter", "height", "cone_slope"),
+    "box": ("size", "top"),
+    "periodic_box": ("size", "top"),
+    "quasi2d": ("width", "gap", "height", "periodic_x"),
+}
+
+
+def _resolve_container(raw: Any) -> dict:
+    probe = _Table("[container]", raw, tuple(raw) if isinstance(raw, dict) else ())
+    kind = probe.str("kind", choices=_CONTAINER_KEYS)
+    t = _Table("[container]", raw, ("kind", "walls", *_CONTAINER_KEYS[kind]))
+    out: dict[str, Any] = {"kind": kind}
+    walls = _Table("[container].walls", t.raw("walls", {}), ("kn", "kt", "gamma_n", "gamma_t", "mu", "tangential", "arm"))
+    out["walls"] = {**_contact_row(walls, STEEL_WALL), "tangential": walls.bool("tangential", True),
+                    "arm": walls.str("arm", "contact", choices=("contact", "surface"))}
+    if kind == "cone_cylinder":
+        out["diameter"] = t.float("diameter", 0.090)
+        out["height"] = t.float("height", None)
+        out["cone_slope"] = t.float("cone_slope", None)
+    elif kind in ("box", "periodic_box"):
+        default = [0.098, 0.098, 0.1] if kind == "periodic_box" else _REQUIRED
+        out["size"] = t.floats("size", default, length=3)
+        out["top"] = t.bool("top", True)
+    else:
+        out["width"] = t.float("width", 0.032)
+        out["gap"] = t.float("gap", None)
+        out["height"] = t.float("height", 0.1)
+        out["periodic_x"] = t.bool("periodic_x", True)
+    return out
+
+
+def _resolve_drive(raw: Any) -> dict:
+    if raw is None:
+        return {"kind": "none"}
+    probe = _Table("[drive]", raw, tuple(raw) if isinstance(raw, dict) else ())
+    kind = probe.str("kind", choices=("sine", "noise", "none"))
+    if kind == "none":
+        _Table("[drive]", raw, ("kind",))
+        return {"kind": "none"}
+    if kind == "sine":
+        t = _Table("[drive]", raw, ("kind", "frequency", "gamma", "amplitude", "phase"))
+        freq = t.float("frequency", DEFAULT_FREQUENCY)
+        if t.has("gamma") == t.has("amplitude"):
+            raise SceneError("[drive] (kind = 'sine'): give exactly one of gamma (Gamma = A (2 pi f)^2 / g) "
+                             "or amplitude (m)")
+        from granrust.system import STANDARD_GRAVITY
+        if t.has("gamma"):
+            gamma = t.float("gamma")
+            amplitude = gamma * STANDARD_GRAVITY / (2 * math.pi * freq) ** 2
+        else:
+            amplitude = t.float("amplitude")
+            gamma = amplitude * (2 * math.pi * freq) ** 2 / STANDARD_GRAVITY
+        return {"kind": "sine", "frequency": freq, "gamma": gamma, "amplitude": amplitude,
+                "phase": t.float("phase", 0.0, lo=None)}
+    t = _Table("[drive]", raw, ("kind", "band", "gamma", "seed"))
+    band = t.floats("band", list(DEFAULT_NOISE_BAND), length=2)
+    if band[0] >= band[1]:
+        raise SceneError(f"[drive].band = {band}: the lower frequency must be below the upper one")
+    return {"kind": "noise", "band": band, "gamma": t.float("gamma"), "seed": t.int("seed", 0, lo=0)}
+
+
+def _resolve_grains(raw: Any, species: list[str], container: str) -> dict:
+    t = _Table("[grains]", raw, ("species", "count", "fill", "defects", "velocity_sigma"))
+    name = t.str("species", species[0], choices=species)
+    fill = t.str("fill", "pour", choices=("pour", "hex", "lattice"))
+    out: dict[str, Any] = {"species": name, "fill": fill}
+    if fill == "hex":
+        if container != "quasi2d":
+            raise SceneError(f"[grains].fill = 'hex' needs [container].kind = 'quasi2d', got '{container}'")
+        out["defects"] = t.str("defects", "ND", choices=HEX_DEFECTS)
+        out["count"] = t.int("count", None) if t.has("count") else None
+    else:
+        if t.has("defects"):
+            raise SceneError(f"[grains].defects is only meaningful with fill = 'hex' (fill is '{fill}')")
+        out["count"] = t.int("count")
+    out["velocity_sigma"] = t.float("velocity_sigma", 0.0 if fill == "pour" else 0.01, lo=0.0, lo_open=False)
+    return out
+
+
+def _resolve_vane(raw: Any) -> dict:
+    t = _Table("[vane]", raw, ("mode", "torque", "n_long", "n_high", "sphere_radius", "sphere_mass", "angle", "centre"))
+    mode = t.str("mode", "free", choices=("free", "torque"))
+    out = {"mode": mode, "torque": t.float("torque", 6e-3 if mode == "torque" else 0.0, lo=None),
+           "n_long": t.int("n_long", 10), "n_high": t.int("n_high", 4),
+           "sphere_radius": t.float("sphere_radius", 3e-3), "sphere_mass": t.float("sphere_mass", 0.113e-3),
+           "angle": t.float("angle", 0.0, lo=None), "centre": t.floats("centre", None, length=3, lo=None)}
+    if mode == "free" and t.has("torque"):
+        raise SceneError("[vane].torque needs mode = 'torque' (the free vane has no applied torque)")
+    return out
+
+
+def _resolve_lid(raw: Any) -> dict:
+    t = _Table("[lid]", raw, ("mass", "height"))
+    return {"mass": t.float("mass", DEFAULT_LID_MASS), "height": t.float("height", None)}
+
+
+def _resolve_simulation(raw: Any, scene: dict) -> dict:
+    t = _Table("[simulation]", raw, ("duration", "dt", "seed", "threads"))
+    duration = t.float("duration")
+    seed = t.int("seed", 0, lo=0)
+    threads = t.int("threads", 0, lo=0)
+    dt_raw = t.raw("dt", f"{DEFAULT_DT_FRACTION} t_ray")
+    t_ray = _rayleigh_time(scene)
+    if isinstance(dt_raw, str):
+        m = re.fullmatch(r"\s*([0-9.]+(?:[eE][-+]?[0-9]+)?)\s*\*?\s*t_ray\s*", dt_raw)
+        if not m:
+            raise SceneError(f"[simulation].dt = {dt_raw!r}: expected seconds (a number) or a fraction of the "
+                             "Rayleigh time such as \"0.2 t_ray\"")
+        fraction = _check_float("[simulation].dt", float(m.group(1)), hi=1.0)
+        dt = fraction * t_ray
+    else:
+        dt = t.float("dt")
+        fraction = dt / t_ray
+    n_steps = int(round(duration / dt))
+    if n_steps < 1:
+        raise SceneError(f"[simulation].duration = {duration:g} s is shorter than one time step dt = {dt:.4g} s")
+    return {"duration": duration, "dt": dt, "dt_fraction": fraction, "rayleigh_time": t_ray, "n_steps": n_steps,
+            "seed": seed, "threads": threads}
+
+
+def _rayleigh_time(scene: dict) -> float:
+    """Rayleigh time (eq. 2.6) of the smallest grain, with its species' material if given,
+    else Young's modulus inferred from the self-contact kn through eq. 2.5 (as System does)."""
+    from granrust.system import STEEL_POISSON, rayleigh_time
+
+    best = None
+    for i, s in enumerate(scene["species"]):
+        r = min(s["radii"])
+        if best is None or r < best[0]:
+            best = (r, i)
+    r, i = best
+    s = scene["species"][i]
+    if s["young"] is not None:
+        young, poisson = s["young"], s["poisson"]
+    else:
+        kn = next(c["kn"] for c in scene["contact"] if c["pair"] == [s["name"], s["name"]])
+        poisson = STEEL_POISSON
+        young = 1.5 * kn * (1 - poisson**2)
+    return rayleigh_time(r, s["density"], young, poisson)
+
+
+def _resolve_record(raw: Any, scene: dict) -> dict:
+    t = _Table("[record]", raw, (*OBSERVABLE_OPTIONS, "frames"))
+    dt = scene["simulation"]["dt"]
+    out: dict[str, Any] = {}
+    for name, options in OBSERVABLE_OPTIONS.items():
+        if not t.has(name):
+            continue
+        value = t.raw(name)
+        if isinstance(value, dict):
+            sub = _Table(f"[record].{name}", value, ("interval", *options))
+            interval = sub.float("interval")
+            entry = {"interval": interval}
+            path = sub.key("interval")
+        else:
+            sub = None
+            entry = {"interval": _check_float(t.key(name), value)}
+            path = t.key(name)
+        entry["every"] = _every(path, entry["interval"], dt)
+        entry["interval"] = entry["every"] * dt
+        if name == "coordination":
+            entry["tolerance"] = sub.float("tolerance", 0.0, lo=0.0, lo_open=False) if sub else 0.0
+        if name == "wall_force":
+            entry["wall"] = sub.str("wall", "bottom") if sub else "bottom"
+        if name == "vane" and scene["vane"] is None:
+            raise SceneError("[record].vane needs a [vane] section")
+        if name == "lid" and scene["lid"] is None:
+            raise SceneError("[record].lid needs a [lid] section")
+        out[name] = entry
+    if t.has("frames"):
+        ft = _Table("[record].frames", t.raw("frames"), ("interval", "subset"))
+        interval = ft.float("interval")
+        subset = ft.raw("subset", "all")
+        if subset != "all":
+            count = scene["grains"]["count"]
+            subset = _check_int("[record].frames.subset", subset)
+            if count is not None and subset > count:
+                raise SceneError(f"[record].frames.subset = {subset}: more than the {count} grains of [grains].count")
+        every = _every(ft.key("interval"), interval, dt)
+        out["frames"] = {"interval": every * dt, "every": every, "subset": subset}
+    return out
+
+
+def _every(path: str, interval: float, dt: float) -> int:
+    """The exact sampling rule: k = round(interval / dt) >= 1, and k dt within 1 % of the
+    interval asked for."""
+    if interval < dt * (1 - 1e-12):
+        raise SceneError(f"{path} = {interval:g} s is shorter than the time step dt = {dt:.6g} s")
+    k = max(1, int(round(interval / dt)))
+    if abs(k * dt - interval) > SAMPLING_TOLERANCE * interval:
+        lo, hi = max(1, int(interval // dt)), int(interval // dt) + 1
+        raise SceneError(f"{path} = {interval:g} s is not within 1 % of a whole number of time steps "
+                         f"(dt = {dt:.6g} s; nearest: {lo * dt:.6g} s or {hi * dt:.6g} s)")
+    return k
+
+
+def _to_toml(data: Mapping) -> str:
+    """A faithful TOML rendering of a parsed scene (for scenes given as dicts)."""
+    def val(v: Any) -> str:
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, (int, float)):
+            return repr(v)
+        if isinstance(v, str):
+            return json.dumps(v)
+        if isinstance(v, list):
+            return "[" + ", ".join(val(x) for x in v) + "]"
+        if isinstance(v, dict):
+            return "{ " + ", ".join(f"{k} = {val(x)}" for k, x in v.items()) + " }"
+        return json.dumps(v)
+
+    lines: list[str] = []
+    for section, body in data.items():
+        if isinstance(body, list) and body and all(isinstance(x, dict) for x in body):
+            for entry in body:
+                lines.append(f"[[{section}]]")
+                lines += [f"{k} = {val(v)}" for k, v in entry.items()]
+                lines.append("")
+        elif isinstance(body, dict):
+            lines.append(f"[{section}]")
+            lines += [f"{k} = {val(v)}" for k, v in body.items()]
+            lines.append("")
+        else:
+            lines.append(f"{section} = {val(body)}")
+    return "\n".join(lines)
+
+
+# ----------------------------------------------------------------------------- building
+@dataclass
+class Built:
+    """A scene turned into a system: the :class:`granrust.System` and what the driver needs.
+
+    ``axis`` is the (x, y) of the vertical axis about which angles and angular momenta are
+    measured; ``walls`` names wall indices (``{"bottom": 0, ...}``); ``info`` holds the
+    values resolved during the build (stable dt, grain count, builder used)."""
+
+    system: Any
+    axis: tuple[float, float]
+    walls: dict[str, int] = field(default_factory=dict)
+    info: dict = field(default_factory=dict)
+
+
+def build(scene: Scene, *, threads: int | None = None) -> Built:
+    """Build the system of a resolved scene (deterministic in the scene's seed)."""
+    r = scene.resolved
+    kind = r["container"]["kind"]
+    nthreads = r["simulation"]["threads"] if threads is None else threads
+    builder = _scene_builder(kind)
+    if builder is not None:
+        built = _build_with_builder(builder, r, nthreads)
+    elif kind in ("box", "periodic_box", "quasi2d") and r["grains"]["fill"] != "hex":
+        built = _build_plane_container(r, nthreads)
+    else:
+        need = {"cone_cylinder": "vibrated_cylinder", "quasi2d": "quasi2d_layer"}.get(kind, kind)
+        raise SceneError(f"[container].kind = '{kind}'" + (" with [grains].fill = 'hex'" if kind == "quasi2d" else "")
+                         + f" needs granrust.scenes.{need}, which this installation does not provide yet")
+    system = built.system
+    built.info.setdefault("n_grains", int(system.n))
+    built.info["stable_dt"] = float(system.stable_dt)
+    built.info["dt"] = float(system.resolved_dt) if hasattr(system, "resolved_dt") else scene.dt
+    return built
+
+
+_BUILDERS = {"cone_cylinder": "vibrated_cylinder", "quasi2d": "quasi2d_layer", "periodic_box": "periodic_box"}
+
+
+def _scene_builder(kind: str) -> Callable | None:
+    import granrust.scenes as scenes
+
+    name = _BUILDERS.get(kind)
+    return getattr(scenes, name, None) if name else None
+
+
+def _motion(r: dict) -> Any:
+    from granrust import system as gs
+
+    d = r["drive"]
+    if d["kind"] == "sine":
+        return gs.SineMotion(amplitude=d["amplitude"], frequency=d["frequency"], phase=d["phase"])
+    if d["kind"] == "noise":
+        if not hasattr(gs, "NoiseMotion"):
+            raise SceneError("[drive].kind = 'noise' needs granrust.system.NoiseMotion, which this installation "
+                             "does not provide yet")
+        return gs.NoiseMotion(gamma=d["gamma"], band=tuple(d["band"]), seed=d["seed"] + r["simulation"]["seed"])
+    return None
+
+
+def _params(row: Mapping) -> Any:
+    from granrust.system import ContactParams
+
+    return ContactParams(**{k: row[k] for k in ("kn", "kt", "gamma_n", "gamma_t", "mu")})
+
+
+def _contacts(r: dict) -> Any:
+    names = [s["name"] for s in r["species"]]
+    table = {}
+    for c in r["contact"]:
+        a, b = names.index(c["pair"][0]), names.index(c["pair"][1])
+        table[(a, b)] = _params(c)
+    return table
+
+
+def _build_with_builder(builder: Callable, r: dict, threads: int) -> Built:
+    """Call a scene builder of :mod:`granrust.scenes` with the keywords it accepts."""
+    from granrust import system as gs
+
+    c, g, sim = r["container"], r["grains"], r["simulation"]
+    species = r["species"][[s["name"] for s in r["species"]].index(g["species"])]
+    d = r["drive"]
+    kwargs: dict[str, Any] = {
+        "n_grains": g["count"], "seed": sim["seed"], "threads": threads, "dt": sim["dt"],
+        "gamma": d.get("gamma", 0.0), "freq": d.get("frequency", DEFAULT_FREQUENCY), "drive": _motion(r),
+        "tangential_walls": c["walls"]["tangential"], "wall_params": _params(c["walls"]),
+        "contacts": _contacts(r), "radius": species["radii"][0] if len(species["radii"]) == 1 else None,
+        "radii": species["radii"], "fractions": species["fractions"], "density": species["density"],
+        "fill": g["fill"], "defects": g.get("defects"), "velocity_sigma": g["velocity_sigma"],
+    }
+    if g["fill"] == "hex":
+        kwargs["packing"] = g["defects"]
+    for k in ("diameter", "height", "cone_slope", "size", "top", "width", "gap", "periodic_x"):
+        if c.get(k) is not None:
+            kwargs[k] = c[k]
+    # The vane and the lid go to the builder as objects when every value is known, else as
+    # the resolved specification (the builder places them: vane centre, lid on the bed).
+    kwargs["vane"] = None
+    if r["vane"] is not None:
+        v = {k: x for k, x in r["vane"].items() if x is not None}
+        if "centre" in v and hasattr(gs, "Vane"):
+            kwargs["vane"] = gs.Vane(**{**v, "centre": tuple(v["centre"])})
+        else:
+            kwargs["vane"] = v
+    kwargs["lid"] = None
+    if r["lid"] is not None:
+        lid = {k: x for k, x in r["lid"].items() if x is not None}
+        kwargs["lid"] = gs.Lid(**lid) if "height" in lid and hasattr(gs, "Lid") else lid
+    params = inspect.signature(builder).parameters
+    accepts_all = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
+    call = {k: v for k, v in kwargs.items() if accepts_all or k in params}
+    for k in ("diameter", "height", "cone_slope", "size", "width", "gap"):
+        if k in kwargs and k not in call and c.get(k) is not None:
+            raise SceneError(f"[container].{k} is not supported by granrust.scenes.{builder.__name__}")
+    try:
+        made = builder(**call)
+    except TypeError as exc:
+        raise SceneError(f"granrust.scenes.{builder.__name__} refused the scene: {exc}") from None
+    system = made.system
+    axis = tuple(map(float, getattr(made, "axis", (0.0, 0.0))))[:2]
+    walls = {}
+    if getattr(made, "bottom_wall", None) is not None:
+        walls["bottom"] = int(made.bottom_wall)
+    walls.update({str(k): int(v) for k, v in dict(getattr(made, "walls_by_name", {}) or {}).items()})
+    return Built(system=system, axis=axis, walls=walls, info={"builder": f"granrust.scenes.{builder.__name__}"})
+
+
+def _build_plane_container(r: dict, threads: int) -> Built:
+    """The plane-walled containers built directly: ``box`` (six walls), ``periodic_box``
+    (periodic in x and y) and ``quasi2d`` (periodic in x, two frictionless walls a gap apart
+    in y). The whole container moves with the drive. Grains start on a simple cubic lattice
+    from the bottom up: ``pour`` leaves a gap of 5 % of a diameter and a small random
+    horizontal offset and lets them fall; ``lattice`` packs them 0.1 % apart with Gaussian
+    velocities of ``velocity_sigma``."""
+    from granrust import system as gs
+
+    c, g, sim = r["container"], r["grains"], r["simulation"]
+    rng = np.random.default_rng(sim["seed"])
+    names = [s["name"] for s in r["species"]]
+    si = names.index(g["species"])
+    species = r["species"][si]
+    radii = _radii(species, g["count"], rng)
+    rmax = float(radii.max())
+    if c["kind"] == "quasi2d":
+        gap = c["gap"] if c["gap"] is not None else 2 * rmax
+        if gap < 2 * rmax:
+            raise SceneError(f"[container].gap = {gap:g}: must be at least one grain diameter {2 * rmax:g}")
+        size = [c["width"], gap, c["height"]]
+        periodic = (c["periodic_x"], False, False)
+    else:
+        size = list(c["size"])
+        periodic = (c["kind"] == "periodic_box", c["kind"] == "periodic_box", False)
+    motion = _motion(r)
+    wp = _params(c["walls"])
+    tang, arm = c["walls"]["tangential"], c["walls"]["arm"]
+    walls = [gs.PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), params=wp, tangential=tang, arm=arm, motion=motion)]
+    names_w = {"bottom": 0}
+    if c.get("top", True):
+        names_w["top"] = len(walls)
+        walls.append(gs.PlaneWall(point=(0.0, 0.0, size[2]), normal=(0.0, 0.0, -1.0), params=wp, tangential=tang, arm=arm, motion=motion))
+    for axis in (0, 1):
+        if periodic[axis]:
+            continue
+        side_tang = tang and c["kind"] != "quasi2d"  # table A.2: frictionless vertical walls of the layer
+        side = gs.ContactParams(kn=wp.kn) if c["kind"] == "quasi2d" else wp
+        for lo_side, sign in ((True, 1.0), (False, -1.0)):
+            point = [0.0, 0.0, 0.0]
+            point[axis] = 0.0 if lo_side else size[axis]
+            normal = [0.0, 0.0, 0.0]
+            normal[axis] = sign
+            names_w[f"{'xy'[axis]}{'-' if lo_side else '+'}"] = len(walls)
+            walls.append(gs.PlaneWall(point=tuple(point), normal=tuple(normal), params=side, tangential=side_tang, arm=arm,
+                                      motion=motion))
+    spacing = 2 * rmax * (1.05 if g["fill"] == "pour" else 1.001)
+    counts = []
+    origin = []
+    for axis in (0, 1):
+        if periodic[axis]:
+            n = int(size[axis] // spacing)
+            counts.append(n)
+            origin.append(0.5 * size[axis] / max(n, 1))
+        else:
+            n = int((size[axis] - 2 * rmax) // spacing) + 1
+            counts.append(n)
+            origin.append(rmax + 0.5 * (size[axis] - 2 * rmax - (n - 1) * spacing))
+    layers = int((size[2] - 2 * rmax) // spacing) + 1
+    room = counts[0] * counts[1] * layers
+    if counts[0] < 1 or counts[1] < 1 or room < g["count"]:
+        raise SceneError(f"[grains].count = {g['count']} does not fit in the container: room for {room} grains "
+                         f"at a lattice spacing of {spacing:g} m")
+    step_x = size[0] / counts[0] if periodic[0] else spacing
+    step_y = size[1] / counts[1] if periodic[1] else spacing
+    idx = np.arange(g["count"])
+    ix, iy, iz = idx % counts[0], (idx // counts[0]) % counts[1], idx // (counts[0] * counts[1])
+    pos = np.stack([origin[0] + ix * step_x, origin[1] + iy * step_y, rmax + iz * spacing], axis=1)
+    if g["fill"] == "pour":
+        jitter = 0.02 * rmax * rng.uniform(-1.0, 1.0, size=(g["count"], 2))
+        if c["kind"] == "quasi2d":
+            jitter[:, 1] = 0.0
+        pos[:, :2] += jitter
+    from granrust.scenes import gaussian_velocities
+
+    vel = gaussian_velocities(g["count"], g["velocity_sigma"], sim["seed"] + 1) if g["velocity_sigma"] > 0 else None
+    if vel is not None and c["kind"] == "quasi2d":
+        vel[:, 1] = 0.0
+    amplitude = r["drive"].get("amplitude", 0.0) or 0.0
+    margin = max(10 * rmax, 5 * amplitude)
+    lo = [0.0 if periodic[a] else -margin for a in range(3)]
+    hi = [size[a] if periodic[a] else size[a] + margin for a in range(3)]
+    if not c.get("top", True):
+        hi[2] = size[2] + max(0.1, 20 * rmax)
+    young = species["young"]
+    system = gs.System(
+        positions=pos, radii=radii, contacts=_contacts(r), velocities=vel,
+        densities=species["density"], species=np.full(g["count"], si), walls=walls,
+        domain=(tuple(lo), tuple(hi)), periodic=periodic, dt=sim["dt"], threads=threads,
+        material=(young, species["poisson"]) if young is not None else None,
+    )
+    return Built(system=system, axis=(0.5 * size[0], 0.5 * size[1]), walls=names_w,
+                 info={"builder": "granrust.scenefile (plane container)", "size": size, "periodic": list(periodic),
+                       "domain": [lo, hi]})
+
+
+def _radii(species: dict, count: int, rng: np.random.Generator) -> np.ndarray:
+    """Radii of ``count`` grains of a species: its size mix in the given fractions (largest
+    remainder rounding), in random order."""
+    fr = np.asarray(species["fractions"])
+    exact = fr * count
+    n = np.floor(exact).astype(int)
+    n[np.argsort(-(exact - n), kind="stable")[: count - int(n.sum())]] += 1
+    radii = np.repeat(np.asarray(species["radii"]), n)
+    return rng.permutation(radii) if len(species["radii"]) > 1 else radii

@@ -1,0 +1,239 @@
+"""The experiment's vibrated cone-based cylinder (chapters 2, 3 and 6).
+
+``vibrated_cylinder`` pours ``n_grains`` steel grains into the static container (see
+:mod:`granrust.scenes.pouring` for the protocol and threshold), optionally with the vane
+in place and a lid put on the settled pile, then rebuilds the system with the drive on.
+
+Geometry (:class:`~granrust.scenes.container.ConeCylinder`): a funnel with its apex at
+z = 0 on the axis, rising at 15.80 degrees to the cylinder wall of radius 45 mm at
+h_c = 12.73 mm; the rim (optional top plane, ``top=True``) at 47 mm. All the container's
+walls share the drive: ``z_p(t) = A sin(2 pi f t)`` (sec. 2.2.1, eq. 6.1) by default, so
+the container is at its rest position at t = 0.
+
+Vane (sec. 2.2.1, :mod:`granrust.scenes.vane`): 10 x 4 spheres of 3 mm at one radius'
+spacing, 0.113 g each, I = 351.9 g mm^2, centred on the container axis and fixed in the
+lab frame (mechanically isolated from the container, sec. 2.1.1); ``vane="free"`` turns
+freely about the vertical axis, ``vane="torque"`` is driven by a constant torque
+(6e-3 N m, sec. 6.2). Its centre is placed at the height at which the lowest sphere of
+the blade's tip is ``vane_clearance`` (3 mm, along the cone's normal) above the funnel:
+14.56 mm above the apex, so that the blade spans z = 7.06-22.06 mm and sits inside the
+packing of 2600 grains (free surface near 31 mm). During the pour the vane is free; the
+final system starts it at rest at the angle it was left at.
+
+Lid (sec. 6.2): a horizontal plate of 218 g free to move vertically only, put on the
+settled pile at the top of its highest grain and settled again (static container) before
+the drive is switched on.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, Sequence
+
+import numpy as np
+
+from granrust.errors import SceneError
+from granrust.scenes._common import check_arrays, grain_radii, kernel_class, sphere_volume
+from granrust.scenes.container import ConeCylinder
+from granrust.scenes.drive import initial_displacement, resolve_drive
+from granrust.scenes.parameters import GRAIN_RADIUS, TABLE_A1, TABLE_A3, ThesisParameters
+from granrust.scenes.pouring import FunnelColumn, PourResult, ke_threshold, pour, settle
+from granrust.scenes.scene import Scene
+from granrust.scenes.vane import DRIVE_TORQUE, VaneGeometry
+from granrust.system import Motion, System
+
+#: Mass of the lid, sec. 6.2 (kg).
+LID_MASS = 0.218
+#: Default clearance between the vane's lowest tip sphere and the funnel (m).
+VANE_CLEARANCE = 3e-3
+#: Volume fraction at which grains are inserted before they are poured.
+INSERTION_FRACTION = 0.25
+
+
+def vibrated_cylinder(
+    n_grains: int = 2600,
+    gamma: float | None = 39.8,
+    freq: float = 200.0,
+    *,
+    vane: str | bool | None = None,
+    lid: bool | float | None = None,
+    drive: str | Motion | None = "sine",
+    tangential_walls: bool = True,
+    amplitude: float | None = None,
+    band: tuple[float, float] = (200.0, 400.0),
+    radius: float | Sequence[float] = GRAIN_RADIUS,
+    fractions: Sequence[float] | None = None,
+    params: ThesisParameters | None = None,
+    container: ConeCylinder = ConeCylinder(),
+    top: bool = False,
+    torque: float = DRIVE_TORQUE,
+    vane_clearance: float = VANE_CLEARANCE,
+    seed: int = 0,
+    positions: np.ndarray | None = None,
+    velocities: np.ndarray | None = None,
+    omegas: np.ndarray | None = None,
+    dt: float | None = None,
+    threads: int = 0,
+    max_pour_time: float = 3.0,
+    headroom: float | None = None,
+    convention: str = "granrust",
+) -> Scene:
+    """The cone-based cylinder of sec. 2.2.1 on the shaker, ready to run (module docstring).
+
+    ``gamma`` (or ``amplitude``) and ``freq`` set the drive; the defaults are the dense
+    series of sec. 2.1.1 (N = 2600, Gamma = 39.8, f = 200 Hz). ``drive`` is "sine",
+    "noise" (flat in ``band``, gamma = sqrt(2) a_rms / g), "static" or a motion.
+    ``vane`` is None, "free" (or True) or "torque"; ``lid`` is None/False, True (218 g)
+    or the lid's mass in kg. ``tangential_walls=False`` switches the tangential
+    interaction of every container wall off (the angular-momentum-conserving runs of
+    sec. 3.1.4). ``radius`` is one radius or a list mixed in number ``fractions`` (equal
+    by default). ``params`` defaults to table A.1, or table A.3 when the vane is driven
+    or there is a lid (the set-up of chapter 6). ``positions`` (with optional
+    ``velocities``/``omegas``) skips the pour. The container's walls come first in the
+    system's wall list: 0 cone (the bottom), 1 cylinder, 2 top plane if ``top``.
+    """
+    if vane is True:
+        vane = "free"
+    if vane not in (None, False, "free", "torque"):
+        raise SceneError(f"vane = {vane!r}: expected None, 'free' or 'torque'")
+    lid_mass = None if lid in (None, False) else (LID_MASS if lid is True else float(lid))
+    if lid_mass is not None and not lid_mass > 0:
+        raise SceneError(f"lid = {lid}: the lid's mass must be > 0")
+    if params is None:
+        params = TABLE_A3 if (vane == "torque" or lid_mass is not None) else TABLE_A1
+    motion, drive_info = resolve_drive(drive, gamma=gamma, freq=freq, amplitude=amplitude, band=band, seed=seed)
+    radii = grain_radii(n_grains, radius, fractions, seed)
+    positions, velocities, omegas = check_arrays(n_grains, positions, velocities, omegas)
+    x0, y0 = container.axis
+    r_max = float(radii.max(initial=GRAIN_RADIUS))
+    headroom = container.height if headroom is None else headroom
+    material = (params.young, params.poisson)
+    resolved: dict[str, Any] = {
+        "scene": "vibrated_cylinder", "n_grains": n_grains, "seed": seed,
+        "container": container.as_dict(), "drive": drive_info, "parameters": params.as_dict(),
+        "grains": {"radii": sorted(set(map(float, radii))), "density": params.density,
+                   "fractions": None if fractions is None else list(fractions),
+                   "source": "sec. 2.1.1 (d = 4 mm steel), sec. 2.2.1 (8000 kg/m^3)"},
+        "walls": {"tangential": tangential_walls, "top": top, "arm": "contact",
+                  "source": "sec. 3.1.4 (tangential off conserves M_ax + M_rot)"},
+        "convention": convention,
+    }
+
+    geometry = VaneGeometry() if vane else None
+    vane_centre = None
+    if geometry is not None:
+        vane_centre = (x0, y0, geometry.centre_height(container.slope, vane_clearance))
+        resolved["vane"] = {**geometry.as_dict(), "mode": vane, "centre": list(vane_centre),
+                            "clearance": vane_clearance,
+                            "torque": torque if vane == "torque" else 0.0,
+                            "torque_source": "sec. 6.2", "params_source": params.source.get("vane", params.name),
+                            "height_rule": "lowest tip sphere vane_clearance above the cone (normal)"}
+
+    def make_vane(mode: str, angle: float) -> Any:
+        Vane = kernel_class("Vane")
+        return Vane(centre=vane_centre, mode=mode, torque=torque if mode == "torque" else 0.0,
+                    n_long=geometry.n_long, n_high=geometry.n_high, sphere_radius=geometry.sphere_radius,
+                    sphere_mass=geometry.sphere_mass, params=params.vane, angle=angle)
+
+    top_of_column = container.height
+    preparation: dict[str, Any] = {}
+    vane_angle = 0.0
+    lid_height = None
+    if positions is None:
+        volume = sphere_volume(radii)
+        column = FunnelColumn(radius=container.radius, slope=container.slope, z_top=container.cone_height,
+                              axis=container.axis, gap=0.05 * r_max)
+        # raise the column's top until it holds the grains at the insertion fraction
+        area = math.pi * (container.radius - r_max) ** 2
+        deficit = volume / INSERTION_FRACTION - column.volume(r_max)
+        z_top = container.cone_height + max(deficit, 0.0) / area + 2 * r_max
+        column = FunnelColumn(radius=container.radius, slope=container.slope, z_top=z_top,
+                              axis=container.axis, gap=0.05 * r_max)
+        top_of_column = z_top + r_max
+        bodies = [make_vane("free", 0.0)] if geometry is not None else []
+        obstacles = None
+        if geometry is not None:
+            offsets = geometry.offsets(0.0) + np.asarray(vane_centre)
+            obstacles = (offsets, np.full(len(offsets), geometry.sphere_radius + 0.05 * r_max))
+        domain = _domain(container, top_of_column + r_max)
+        result, poured = pour(
+            radii, column, container.walls(params.wall, tangential=tangential_walls),
+            seed=seed, contacts=params.grain, densities=params.density, domain=domain, dt=dt,
+            material=material, threads=threads, max_time=max_pour_time, obstacles=obstacles,
+            system_kwargs={"convention": convention, **({"bodies": bodies} if bodies else {})})
+        positions, velocities, omegas = result.positions, result.velocities, result.omegas
+        preparation["pour"] = result.as_dict()
+        if geometry is not None:
+            vane_angle = float(poured.observe("vane")["theta"]) % (2 * math.pi)
+        if lid_mass is not None:
+            positions, velocities, omegas, lid_height, lid_info = _settle_lid(
+                positions, velocities, omegas, radii, container, params, lid_mass, dt, material, threads,
+                max_pour_time, convention, [make_vane("free", vane_angle)] if geometry is not None else [],
+                tangential_walls)
+            preparation["lid"] = lid_info
+    elif lid_mass is not None:
+        lid_height = float(np.max(positions[:, 2] + radii, initial=container.cone_height))
+
+    # the drive's displacement at t = 0 (zero for the sine drive) moves the container
+    shift = initial_displacement(motion)
+    positions = np.array(positions, dtype=np.float64)
+    positions[:, 2] += shift
+    bodies = [make_vane(vane, vane_angle)] if geometry is not None else []
+    walls = container.walls(params.wall, tangential=tangential_walls, motion=motion, top=top)
+    grains_top = float(np.max(positions[:, 2] + radii, initial=0.0))
+    kwargs: dict[str, Any] = {"convention": convention}
+    if bodies:
+        kwargs["bodies"] = bodies
+    lid_body = None
+    if lid_mass is not None:
+        Lid = kernel_class("Lid")
+        lid_body = Lid(height=lid_height + shift, mass=lid_mass, params=params.lid)
+        kwargs["lid"] = lid_body
+        resolved["lid"] = {"mass": lid_mass, "height": lid_height + shift, "mass_source": "sec. 6.2",
+                           "params_source": params.source.get("lid", params.name)}
+    system = System(positions, radii, contacts=params.grain, velocities=velocities, omegas=omegas,
+                    densities=params.density, walls=walls, dt=dt, material=material, threads=threads,
+                    domain=_domain(container, max(container.height, grains_top, lid_height or 0.0) + headroom),
+                    **kwargs)
+    resolved["dt"] = system.resolved_dt
+    resolved["dt_source"] = "0.2 t_ray (eq. 2.6), as tables A.1-A.3" if dt is None else "given"
+    if dt is None:
+        resolved["t_ray"] = system.rayleigh_time
+    observables = ["kinetic_energy", "center_of_mass", "angular_momentum", "collective_rotation",
+                   "coordination", "wall_force", "energy_balance"]
+    if geometry is not None:
+        observables.insert(0, "vane")
+    if lid_mass is not None:
+        observables.insert(0, "lid")
+    return Scene(name="vibrated_cylinder", system=system, walls=tuple(walls), axis=container.axis,
+                 bottom_wall=0, drive=motion, resolved=resolved, observables=tuple(observables),
+                 bodies=tuple(bodies), lid=lid_body, preparation=preparation)
+
+
+def _domain(container: ConeCylinder, z_hi: float) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    x0, y0 = container.axis
+    r = container.radius * 1.1
+    return (x0 - r, y0 - r, -0.1 * container.radius), (x0 + r, y0 + r, z_hi)
+
+
+def _settle_lid(positions: np.ndarray, velocities: np.ndarray, omegas: np.ndarray, radii: np.ndarray,
+                container: ConeCylinder, params: ThesisParameters, mass: float, dt: float | None,
+                material: tuple[float, float], threads: int, max_time: float, convention: str,
+                bodies: list, tangential: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, dict]:
+    """Put the lid on the top of the highest grain and let it and the pile settle."""
+    Lid = kernel_class("Lid")
+    height = float(np.max(positions[:, 2] + radii, initial=container.cone_height))
+    kwargs: dict[str, Any] = {"convention": convention, "lid": Lid(height=height, mass=mass, params=params.lid)}
+    if bodies:
+        kwargs["bodies"] = bodies
+    system = System(positions, radii, contacts=params.grain, velocities=velocities, omegas=omegas,
+                    densities=params.density, walls=container.walls(params.wall, tangential=tangential), dt=dt, material=material,
+                    threads=threads, domain=_domain(container, height + container.height), **kwargs)
+    threshold = ke_threshold(system.mass, radii)
+    settled, ke = settle(system, threshold=threshold, max_time=max_time, min_time=0.02)
+    z = float(system.observe("lid")["z"])
+    info = {"initial_height": height, "settled_height": z, "settled": settled, "simulated_time": system.time,
+            "final_mean_kinetic_energy": ke, "ke_threshold": threshold}
+    return system.position, system.velocity, system.omega, z, info
+
+
+__all__ = ["vibrated_cylinder", "LID_MASS", "VANE_CLEARANCE", "PourResult"]

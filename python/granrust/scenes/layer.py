@@ -1,0 +1,269 @@
+"""Vibrated layers on a bottom plate (chapter 5): the quasi-2D layer and the periodic box.
+
+Both have a hard bottom plate at z = 0 that moves as ``z(t) = A cos(2 pi f t)``
+(sec. 5.1.1; Gamma = A (2 pi f)^2 / g), so that at t = 0 the plate is at its top, z = A:
+the grains are placed (or poured) against the plate's rest position and lifted by A
+before the drive starts, so that nothing overlaps at t = 0. Parameters: table A.2.
+
+``quasi2d_layer``: two vertical walls at y = 0 and y = 2 R_max with no tangential
+interaction (table A.2 caption: k_t = gamma_t = mu = 0), periodic in x (or hard walls at
+x = +-L/2 with ``periodic_x=False``), a static top wall at ``height`` (50 mm by
+default; the thesis does not give it: about twice the height of the 7-row crystal).
+``packing`` is a hexagonal layout of :mod:`granrust.scenes.hexagonal` (ND, SD, BL, BR, TL,
+TR; R = 2 mm, 7 x 9 grains, L = 36 mm, small Gaussian velocities) or ``"random"``: 60
+grains of radii 1.5/2.0/2.5 mm in equal numbers poured into L = 32 mm (sec. 5.1.1).
+
+``periodic_box``: 98 x 98 mm periodic in x and y (sec. 5.1.1, fig. 5.1h), N = 2600 grains
+of R = 2 mm poured onto the plate; optional static top wall and lid.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, Sequence
+
+import numpy as np
+
+from granrust.errors import SceneError
+from granrust.scenes._common import check_arrays, grain_radii, kernel_class, sphere_volume
+from granrust.scenes.drive import initial_displacement, resolve_drive
+from granrust.scenes.hexagonal import LAYOUTS, hexagonal_layer
+from granrust.scenes.packing import gaussian_velocities
+from granrust.scenes.parameters import GRAIN_RADIUS, TABLE_A2, ThesisParameters
+from granrust.scenes.pouring import BoxColumn, ke_threshold, pour, settle
+from granrust.scenes.scene import Scene
+from granrust.system import Motion, PlaneWall, System
+
+#: Width of the quasi-2D layer, sec. 5.1.1 (used for the random packing).
+LAYER_WIDTH = 0.032
+#: Default height of the quasi-2D layer's top wall (not given in the thesis).
+LAYER_HEIGHT = 0.050
+#: The polydisperse mix of sec. 5.1.1 / fig. 5.1a, equal numbers.
+POLYDISPERSE_RADII = (1.5e-3, 2.0e-3, 2.5e-3)
+#: Standard deviation of the crystal's initial velocity components (m/s), "small enough to
+#: keep the crystal stable" (sec. 5.1.1): the height sigma^2 / 2g = 0.05 um it could lift a
+#: grain is far below the static contact overlap (about 1 um).
+CRYSTAL_SIGMA = 1e-3
+#: Side of the periodic 3D box, sec. 5.1.1.
+BOX_SIDE = 0.098
+INSERTION_FRACTION = 0.25
+
+
+def _plate_motion(drive: str | Motion | None, gamma: float | None, freq: float, amplitude: float | None,
+                  band: tuple[float, float], seed: int) -> tuple[Motion | None, dict]:
+    if isinstance(drive, str) and drive in ("sine", "cos", "noise") and gamma is None and amplitude is None:
+        raise SceneError("give gamma or amplitude for the plate's drive (the thesis varies Gamma; there is no default)")
+    return resolve_drive(drive, gamma=gamma, freq=freq, amplitude=amplitude, band=band, seed=seed)
+
+
+def quasi2d_layer(
+    packing: str = "ND",
+    gamma: float | None = None,
+    freq: float = 100.0,
+    periodic_x: bool = True,
+    *,
+    drive: str | Motion | None = "cos",
+    amplitude: float | None = None,
+    band: tuple[float, float] = (200.0, 400.0),
+    rows: int = 7,
+    per_row: int = 9,
+    radius: float = GRAIN_RADIUS,
+    n_grains: int = 60,
+    radii: Sequence[float] = POLYDISPERSE_RADII,
+    fractions: Sequence[float] | None = None,
+    width: float | None = None,
+    height: float = LAYER_HEIGHT,
+    sigma: float = CRYSTAL_SIGMA,
+    seed: int = 0,
+    params: ThesisParameters = TABLE_A2,
+    dt: float | None = None,
+    threads: int = 0,
+    max_pour_time: float = 2.0,
+    convention: str = "granrust",
+) -> Scene:
+    """A vertical quasi-2D layer on a vibrating plate (module docstring; fig. 5.1 a-g).
+
+    Walls in the system's order: 0 bottom plate (driven), 1 top wall, 2 and 3 the
+    vertical walls at y = 0 and y = 2 R_max (no tangential interaction), then, with
+    ``periodic_x=False``, the hard walls at x = -L/2 and +L/2 (tangential on, the
+    grain-boundary parameters). ``width`` defaults to 2 R per_row (36 mm) for the
+    crystal and 32 mm for ``packing="random"``.
+    """
+    if packing not in (*LAYOUTS, "random"):
+        raise SceneError(f"packing = {packing!r}: expected 'random' or one of {LAYOUTS} (fig. 5.1)")
+    motion, drive_info = _plate_motion(drive, gamma, freq, amplitude, band, seed)
+    shift = initial_displacement(motion)
+    resolved: dict[str, Any] = {"scene": "quasi2d_layer", "packing": packing, "seed": seed, "drive": drive_info,
+                                "parameters": params.as_dict(), "periodic_x": periodic_x, "convention": convention}
+    if packing == "random":
+        grain_r = grain_radii(n_grains, list(radii), fractions, seed)
+        r_max = float(grain_r.max(initial=radius))
+        width = LAYER_WIDTH if width is None else width
+        resolved["width_source"] = "sec. 5.1.1 (L = 32 mm)"
+    else:
+        layer = hexagonal_layer(packing, rows=rows, per_row=per_row, radius=radius, periodic=periodic_x)
+        grain_r = np.full(len(layer.positions), radius)
+        r_max = radius
+        if width is not None and not math.isclose(width, layer.width, rel_tol=1e-12):
+            raise SceneError(f"width = {width}: the crystal of {per_row} grains a row needs {layer.width} m")
+        width = layer.width
+        resolved["crystal"] = layer.as_dict()
+        resolved["width_source"] = ("2 R per_row: 7 rows of 9 grains of R = 2 mm give the 63/60/59 grains "
+                                    "of fig. 5.1, which need 36 mm rather than the 32 mm of sec. 5.1.1")
+    gap = 2 * r_max
+    if height <= 0:
+        raise SceneError(f"height = {height}: must be > 0")
+    resolved["geometry"] = {"width": width, "gap_y": gap, "height": height,
+                            "gap_source": "2 R_max (sec. 5.1.1)", "height_source": "not in the thesis (chosen)"}
+    wall_params = params.wall
+    side = dict(params=wall_params, tangential=False)
+    def walls_for(m: Motion | None, with_top: bool) -> list:
+        w = [PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), params=wall_params, motion=m)]
+        if with_top:
+            w.append(PlaneWall(point=(0.0, 0.0, height), normal=(0.0, 0.0, -1.0), params=wall_params))
+        w += [PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 1.0, 0.0), **side),
+              PlaneWall(point=(0.0, gap, 0.0), normal=(0.0, -1.0, 0.0), **side)]
+        if not periodic_x:
+            w += [PlaneWall(point=(-0.5 * width, 0.0, 0.0), normal=(1.0, 0.0, 0.0), params=wall_params),
+                  PlaneWall(point=(0.5 * width, 0.0, 0.0), normal=(-1.0, 0.0, 0.0), params=wall_params)]
+        return w
+    periodic = (periodic_x, False, False)
+    material = (params.young, params.poisson)
+    preparation: dict[str, Any] = {}
+    if packing == "random":
+        volume = sphere_volume(grain_r)
+        z_top = volume / (0.15 * width * gap) + 2 * r_max
+        region = BoxColumn(lo=(-0.5 * width, 0.0, 0.0), hi=(0.5 * width, gap, z_top),
+                           shrink=(not periodic_x, True, True), gap=0.02 * r_max)
+        domain = ((-0.5 * width, -gap, -gap), (0.5 * width, 2 * gap, z_top + 2 * r_max))
+        result, _ = pour(grain_r, region, walls_for(None, False), seed=seed, contacts=params.grain,
+                         densities=params.density, domain=domain, periodic=periodic, dt=dt, material=material,
+                         threads=threads, max_time=max_pour_time, system_kwargs={"convention": convention})
+        positions, velocities, omegas = result.positions, result.velocities, result.omegas
+        preparation["pour"] = result.as_dict()
+        top_grain = float(np.max(positions[:, 2] + grain_r))
+        if top_grain > height:
+            raise SceneError(f"height = {height}: the poured layer reaches {top_grain:.4g} m")
+    else:
+        positions = layer.positions.copy()
+        positions[:, 1] = r_max  # midway between the vertical walls
+        v = gaussian_velocities(len(positions), sigma, seed)
+        v[:, 1] = 0.0
+        if len(v):
+            v -= v.mean(axis=0)
+        velocities, omegas = v, np.zeros_like(v)
+        preparation["velocities"] = {"sigma": sigma, "components": "x and z (y = 0), zero mean", "seed": seed,
+                                     "source": "sec. 5.1.1 (Gaussian, zero mean, small)"}
+        if layer.height > height:
+            raise SceneError(f"height = {height}: the crystal is {layer.height:.4g} m tall")
+    positions = np.array(positions, dtype=np.float64)
+    positions[:, 2] += shift
+    walls = walls_for(motion, True)
+    system = System(positions, grain_r, contacts=params.grain, velocities=velocities, omegas=omegas,
+                    densities=params.density, walls=walls, dt=dt, material=material, threads=threads,
+                    domain=((-0.5 * width, -gap, -gap), (0.5 * width, 2 * gap, height + gap)), periodic=periodic,
+                    convention=convention, max_initial_overlap=0.02)
+    resolved["dt"] = system.resolved_dt
+    resolved["n_grains"] = system.n
+    return Scene(name="quasi2d_layer", system=system, walls=tuple(walls), axis=(0.0, 0.5 * gap), bottom_wall=0,
+                 drive=motion, resolved=resolved, preparation=preparation,
+                 observables=("center_of_mass", "kinetic_energy", "coordination", "wall_force", "energy_balance"))
+
+
+def periodic_box(
+    n_grains: int = 2600,
+    gamma: float | None = None,
+    freq: float = 200.0,
+    *,
+    drive: str | Motion | None = "cos",
+    amplitude: float | None = None,
+    band: tuple[float, float] = (200.0, 400.0),
+    size: tuple[float, float] = (BOX_SIDE, BOX_SIDE),
+    radius: float | Sequence[float] = GRAIN_RADIUS,
+    fractions: Sequence[float] | None = None,
+    top: float | None = None,
+    lid: bool | float | None = None,
+    seed: int = 0,
+    params: ThesisParameters = TABLE_A2,
+    positions: np.ndarray | None = None,
+    velocities: np.ndarray | None = None,
+    omegas: np.ndarray | None = None,
+    dt: float | None = None,
+    threads: int = 0,
+    max_pour_time: float = 3.0,
+    headroom: float = 0.05,
+    convention: str = "granrust",
+) -> Scene:
+    """The 3D box periodic in x and y on a vibrating plate (module docstring; fig. 5.1h).
+
+    Walls: 0 the bottom plate (driven), 1 the static top wall at ``top`` if given. ``lid``
+    (True for 218 g, or a mass in kg) puts a lid on the settled packing, settled again
+    before the drive starts. The box spans ``[-Lx/2, Lx/2) x [-Ly/2, Ly/2)``.
+    """
+    from granrust.scenes.cylinder import LID_MASS
+
+    motion, drive_info = _plate_motion(drive, gamma, freq, amplitude, band, seed)
+    shift = initial_displacement(motion)
+    lx, ly = map(float, size)
+    if not (lx > 0 and ly > 0):
+        raise SceneError(f"size = {size}: must be positive")
+    radii = grain_radii(n_grains, radius, fractions, seed)
+    positions, velocities, omegas = check_arrays(n_grains, positions, velocities, omegas)
+    r_max = float(radii.max(initial=GRAIN_RADIUS))
+    lid_mass = None if lid in (None, False) else (LID_MASS if lid is True else float(lid))
+    material = (params.young, params.poisson)
+    periodic = (True, True, False)
+    resolved: dict[str, Any] = {"scene": "periodic_box", "n_grains": n_grains, "seed": seed, "drive": drive_info,
+                                "parameters": params.as_dict(), "convention": convention,
+                                "geometry": {"size": [lx, ly], "top": top, "source": "sec. 5.1.1 (98 x 98 mm)"}}
+    lo_xy, hi_xy = (-0.5 * lx, -0.5 * ly), (0.5 * lx, 0.5 * ly)
+    bottom = lambda m: PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), params=params.wall, motion=m)  # noqa: E731
+    preparation: dict[str, Any] = {}
+    if positions is None:
+        z_top = sphere_volume(radii) / (INSERTION_FRACTION * lx * ly) + 2 * r_max
+        region = BoxColumn(lo=(*lo_xy, 0.0), hi=(*hi_xy, z_top), shrink=(False, False, True), gap=0.02 * r_max)
+        domain = ((*lo_xy, -2 * r_max), (*hi_xy, z_top + 2 * r_max))
+        result, _ = pour(radii, region, [bottom(None)], seed=seed, contacts=params.grain, densities=params.density,
+                         domain=domain, periodic=periodic, dt=dt, material=material, threads=threads,
+                         max_time=max_pour_time, system_kwargs={"convention": convention})
+        positions, velocities, omegas = result.positions, result.velocities, result.omegas
+        preparation["pour"] = result.as_dict()
+    grains_top = float(np.max(positions[:, 2] + radii, initial=0.0))
+    lid_height = None
+    if lid_mass is not None:
+        Lid = kernel_class("Lid")
+        lid_height = grains_top
+        system = System(positions, radii, contacts=params.grain, velocities=velocities, omegas=omegas,
+                        densities=params.density, walls=[bottom(None)], dt=dt, material=material, threads=threads,
+                        domain=((*lo_xy, -2 * r_max), (*hi_xy, grains_top + headroom)), periodic=periodic,
+                        convention=convention, lid=Lid(height=lid_height, mass=lid_mass, params=params.lid))
+        settled, ke = settle(system, threshold=ke_threshold(system.mass, radii), max_time=max_pour_time,
+                             min_time=0.02)
+        lid_height = float(system.observe("lid")["z"])
+        positions, velocities, omegas = system.position, system.velocity, system.omega
+        preparation["lid"] = {"initial_height": grains_top, "settled_height": lid_height, "settled": settled,
+                              "final_mean_kinetic_energy": ke, "simulated_time": system.time}
+    positions = np.array(positions, dtype=np.float64)
+    positions[:, 2] += shift
+    walls = [bottom(motion)]
+    if top is not None:
+        if top <= grains_top + shift:
+            raise SceneError(f"top = {top}: the packing reaches {grains_top + shift:.4g} m")
+        walls.append(PlaneWall(point=(0.0, 0.0, float(top)), normal=(0.0, 0.0, -1.0), params=params.wall))
+    kwargs: dict[str, Any] = {}
+    lid_body = None
+    if lid_mass is not None:
+        lid_body = kernel_class("Lid")(height=lid_height + shift, mass=lid_mass, params=params.lid)
+        kwargs["lid"] = lid_body
+        resolved["lid"] = {"mass": lid_mass, "height": lid_height + shift, "mass_source": "sec. 6.2"}
+    z_hi = (top + r_max) if top is not None else max(grains_top, lid_height or 0.0) + headroom
+    system = System(positions, radii, contacts=params.grain, velocities=velocities, omegas=omegas,
+                    densities=params.density, walls=walls, dt=dt, material=material, threads=threads,
+                    domain=((*lo_xy, -2 * r_max), (*hi_xy, z_hi)), periodic=periodic, convention=convention,
+                    **kwargs)
+    resolved["dt"] = system.resolved_dt
+    observables = ["center_of_mass", "kinetic_energy", "coordination", "wall_force", "energy_balance"]
+    if lid_body is not None:
+        observables.insert(0, "lid")
+    return Scene(name="periodic_box", system=system, walls=tuple(walls), axis=(0.0, 0.0), bottom_wall=0,
+                 drive=motion, resolved=resolved, observables=tuple(observables), lid=lid_body,
+                 preparation=preparation)

@@ -1,0 +1,97 @@
+"""Triangle meshes of simple surfaces for :class:`~granrust.system.MeshWall`, and STL output.
+
+Triangles are wound counter-clockwise seen from the side the normal points to (the
+kernel's mesh walls repel grains on both sides, so the winding only matters for other
+tools reading the STL).
+"""
+from __future__ import annotations
+
+import math
+import struct
+from typing import Sequence
+
+import numpy as np
+
+from granrust.errors import SceneError
+
+
+def _frame(normal: Sequence[float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    n = np.asarray(normal, dtype=np.float64)
+    norm = np.linalg.norm(n)
+    if not norm > 0:
+        raise SceneError(f"normal = {normal}: must be non-zero")
+    n = n / norm
+    helper = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = np.cross(n, helper)
+    u /= np.linalg.norm(u)
+    return u, np.cross(n, u), n
+
+
+def plane_mesh(point: Sequence[float], normal: Sequence[float], half_size: float,
+               divisions: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """A square of side ``2 half_size`` centred on ``point`` in the plane of ``normal``,
+    split into ``divisions^2`` squares of two triangles each: (vertices, triangles)."""
+    if divisions < 1 or not half_size > 0:
+        raise SceneError(f"plane_mesh needs divisions >= 1 and half_size > 0, got {divisions}, {half_size}")
+    u, v, _ = _frame(normal)
+    s = np.linspace(-half_size, half_size, divisions + 1)
+    a, b = np.meshgrid(s, s, indexing="ij")
+    vertices = np.asarray(point, dtype=np.float64) + a.reshape(-1, 1) * u + b.reshape(-1, 1) * v
+    k = divisions + 1
+    tris = []
+    for i in range(divisions):
+        for j in range(divisions):
+            p00, p10, p01, p11 = i * k + j, (i + 1) * k + j, i * k + j + 1, (i + 1) * k + j + 1
+            tris += [(p00, p10, p11), (p00, p11, p01)]
+    return vertices, np.array(tris, dtype=np.int64)
+
+
+def box_mesh(lo: Sequence[float], hi: Sequence[float], *, open_top: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """The faces of the box ``[lo, hi]`` (without the top face if ``open_top``)."""
+    lo_, hi_ = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
+    if np.any(hi_ <= lo_):
+        raise SceneError(f"box_mesh: need lo < hi, got {lo}, {hi}")
+    corners = np.array([[x, y, z] for z in (lo_[2], hi_[2]) for y in (lo_[1], hi_[1]) for x in (lo_[0], hi_[0])])
+    # corner index = 4 z + 2 y + x (0/1 each); faces as quads wound outward
+    quads = [(0, 2, 3, 1), (0, 1, 5, 4), (1, 3, 7, 5), (3, 2, 6, 7), (2, 0, 4, 6)]
+    if not open_top:
+        quads.append((4, 5, 7, 6))
+    tris = [t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))]
+    return corners, np.array(tris, dtype=np.int64)
+
+
+def cone_cylinder_mesh(radius: float, cone_height: float, height: float, *, segments: int = 96,
+                       axis: Sequence[float] = (0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
+    """The funnel (apex at z = 0) and the cylinder up to ``height``, with ``segments``
+    facets around: a polyhedral stand-in for the cone and cylinder walls (its facets lie
+    inside the true surfaces, by at most radius (1 - cos(pi / segments)))."""
+    if segments < 3:
+        raise SceneError(f"segments = {segments}: must be >= 3")
+    phi = 2 * math.pi * np.arange(segments) / segments
+    ring = np.stack([radius * np.cos(phi) + axis[0], radius * np.sin(phi) + axis[1]], axis=1)
+    apex = np.array([[axis[0], axis[1], 0.0]])
+    low = np.column_stack([ring, np.full(segments, cone_height)])
+    high = np.column_stack([ring, np.full(segments, height)])
+    vertices = np.concatenate([apex, low, high])
+    tris = []
+    for i in range(segments):
+        j = (i + 1) % segments
+        tris.append((0, 1 + j, 1 + i))
+        a, b, c, d = 1 + i, 1 + j, 1 + segments + j, 1 + segments + i
+        tris += [(a, c, b), (a, d, c)]
+    return vertices, np.array(tris, dtype=np.int64)
+
+
+def write_stl(path: str, vertices: np.ndarray, triangles: np.ndarray, *, name: str = "granrust") -> None:
+    """Write a binary STL file."""
+    v = np.asarray(vertices, dtype=np.float64)
+    t = np.asarray(triangles, dtype=np.int64)
+    corners = v[t]
+    normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    lengths = np.linalg.norm(normals, axis=1, keepdims=True)
+    normals = np.divide(normals, lengths, out=np.zeros_like(normals), where=lengths > 0)
+    with open(path, "wb") as f:
+        f.write(name.encode()[:80].ljust(80, b" "))
+        f.write(struct.pack("<I", len(t)))
+        for n, c in zip(normals, corners):
+            f.write(struct.pack("<12fH", *n, *c.ravel(), 0))

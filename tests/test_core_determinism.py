@@ -1,0 +1,123 @@
+"""Determinism and history bookkeeping (issue 2).
+
+* 1 and 2 threads, and one run against the same run split in two, give bitwise equal states
+  (N = 2600 so that the rayon passes really split: their minimum chunk is 512-1024 items);
+* tangential history survives neighbour rebuilds and re-sorting: a frictional packing under
+  slow shear gives the same forces and trajectories over 200 steps, within 1e-10 relative,
+  with ``rebuild="always"`` (rebuilt and re-sorted every step) and ``rebuild="auto"``;
+* snapshot() -> restore() into a freshly built system continues bitwise identically.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from granrust import PlaneWall, SineMotion, System
+from granrust.system import STEEL_STEEL, STEEL_WALL
+from helpers_core import R, RHO, fcc_lattice
+
+FIELDS = ("position", "unwrapped_position", "velocity", "omega", "force", "torque")
+
+
+def state(s: System) -> dict:
+    return {k: np.array(getattr(s, k)) for k in FIELDS}
+
+
+def assert_bitwise(a: dict, b: dict):
+    for k in FIELDS:
+        assert np.array_equal(a[k], b[k]), f"{k} differs: max {np.abs(a[k] - b[k]).max():.3e}"
+
+
+def heap(threads: int = 0) -> System:
+    """2600 frictional grains on a jittered lattice over a vibrated floor, under gravity."""
+    rng = np.random.default_rng(3)
+    n_side = (13, 10, 20)
+    spacing = 2.3 * R
+    grid = np.stack(np.meshgrid(*[np.arange(k) for k in n_side], indexing="ij"), -1).reshape(-1, 3)
+    pos = (grid + 0.5) * spacing + rng.uniform(-0.1, 0.1, grid.shape) * R
+    vel = rng.normal(0, 0.3, pos.shape)
+    lx, ly = n_side[0] * spacing, n_side[1] * spacing
+    floor = PlaneWall(point=(0, 0, 0), normal=(0, 0, 1), params=STEEL_WALL,
+                      motion=SineMotion.from_gamma(30.0, 200.0))
+    return System(pos, R * rng.uniform(0.9, 1.0, len(pos)), contacts=STEEL_STEEL, velocities=vel,
+                  densities=RHO, walls=[floor], domain=((0, 0, -0.001), (lx, ly, 0.2)),
+                  periodic=(True, True, False), threads=threads)
+
+
+@pytest.fixture(scope="module")
+def heap_runs():
+    one = heap(threads=1)
+    one.run(300)
+    two = heap(threads=2)
+    two.run(300)
+    split = heap(threads=2)
+    split.run(120)
+    split.run(180)
+    return one, two, split
+
+
+def test_thread_count_does_not_change_results(heap_runs):
+    one, two, _ = heap_runs
+    print(f"\nheap N={one.n}: contacts {one.contact_count()}, neighbour builds {one.neighbour_builds}")
+    assert one.contact_count() > 100 and one.neighbour_builds > 1
+    assert np.any(one.torque != 0)
+    assert_bitwise(state(one), state(two))
+
+
+def test_split_run_equals_single_run(heap_runs):
+    _, two, split = heap_runs
+    assert split.step == two.step == 300
+    assert_bitwise(state(two), state(split))
+
+
+def sheared_packing(rebuild: str) -> System:
+    """A compressed frictional FCC packing (overlaps 0.6 % of R, 12 contacts per grain),
+    periodic on all axes, with a shear flow v_x = gdot (z - L/2) (0.3 m/s at the faces)."""
+    rng = np.random.default_rng(5)
+    nc = (3, 3, 3)
+    a = np.sqrt(2) * 2 * R * (1 - 0.003)  # nearest-neighbour distance 2R(1 - 0.003)
+    pos = fcc_lattice(nc, a)
+    box = np.array(nc) * a
+    vel = np.zeros_like(pos)
+    vel[:, 0] = 0.6 * (pos[:, 2] / box[2] - 0.5)
+    vel += rng.normal(0, 0.01, pos.shape)
+    return System(pos, R, contacts=STEEL_STEEL, velocities=vel, densities=RHO, gravity=(0.0, 0.0, 0.0),
+                  domain=((0, 0, 0), tuple(box)), periodic=(True,) * 3, rebuild=rebuild,
+                  skin=0.01 * R)  # a thin skin, so that "auto" rebuilds (and re-sorts) often
+
+
+def test_history_survives_rebuilds_and_resorting():
+    auto, always = sheared_packing("auto"), sheared_packing("always")
+    worst_f = worst_x = 0.0
+    for _ in range(200):
+        auto.run(1)
+        always.run(1)
+        fa, fb = auto.force, always.force
+        ta, tb = auto.torque, always.torque
+        xa, xb = auto.unwrapped_position, always.unwrapped_position
+        scale_f = np.abs(fb).max()
+        worst_f = max(worst_f, np.abs(fa - fb).max() / scale_f, np.abs(ta - tb).max() / np.abs(tb).max())
+        worst_x = max(worst_x, np.abs(xa - xb).max() / R)
+    e_t = always.elastic_energy()[1]
+    print(f"\nsheared packing N={auto.n}: builds auto {auto.neighbour_builds}, always {always.neighbour_builds}; "
+          f"contacts {always.contact_count()}, tangential spring energy {e_t:.2e} J; "
+          f"max rel. difference: forces/torques {worst_f:.2e}, positions {worst_x:.2e}")
+    assert always.neighbour_builds >= 200
+    assert 2 < auto.neighbour_builds < 150       # auto did rebuild (and re-sort) in between
+    assert always.contact_count() > 100 and e_t > 0 and np.abs(always.torque).max() > 0
+    assert worst_f < 1e-10
+    assert worst_x < 1e-10
+
+
+def test_snapshot_restore_into_fresh_system_is_bitwise():
+    a = sheared_packing("auto")
+    a.run(100)
+    snap = a.snapshot()
+    a.run(100)
+    b = sheared_packing("auto")
+    b.restore(snap)
+    assert b.step == 100
+    b.run(100)
+    assert b.step == a.step == 200
+    assert_bitwise(state(a), state(b))
+    assert a.elastic_energy() == b.elastic_energy()

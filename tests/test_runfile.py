@@ -1,0 +1,194 @@
+"""Run files: the checkpoint round trip and its atomicity, the reader, and the recorded
+observables against the same quantities computed here from the recorded frames."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+h5py = pytest.importorskip("h5py")
+
+from granrust import driver, runfile, scenefile  # noqa: E402
+
+R, RHO = 0.002, 8000.0
+MASS = RHO * 4.0 / 3.0 * math.pi * R**3
+TOL = 0.05
+
+SCENE = f"""
+[simulation]
+duration = 0.01
+dt = 1e-5
+seed = 11
+
+[container]
+kind = "box"
+size = [0.025, 0.025, 0.04]
+
+[drive]
+kind = "sine"
+frequency = 200.0
+gamma = 20.0
+
+[grains]
+count = 60
+fill = "lattice"
+velocity_sigma = 0.3
+
+[record]
+collective_rotation = 1e-5
+angular_momentum = 1e-5
+center_of_mass = 1e-5
+kinetic_energy = 1e-5
+coordination = {{ interval = 1e-5, tolerance = {TOL} }}
+frames = {{ interval = 1e-5 }}
+"""
+
+
+def test_checkpoint_round_trip_is_exact(tmp_path):
+    rng = np.random.default_rng(0)
+    state = {"position": rng.normal(size=(5, 3)), "tag": np.arange(5, dtype=np.uint32), "step": 12345,
+             "big": 2**63 + 5, "wall_shear": [rng.normal(size=(5, 3)), np.zeros((0, 3))], "none": None,
+             "flag": True, "name": "steel", "nested": {"a": 1.5, "b": (1, 2)}}
+    ck = runfile.Checkpoint(state=state, driver={"step": 12345, "next": {"vane": 12350}, "counts": {"vane": 7},
+                                                 "arrays": {"theta_acc": rng.normal(size=5)}},
+                            scene="[simulation]\n", resolved="{}", status="running")
+    path = tmp_path / "run.h5.ckpt"
+    runfile.write_checkpoint(path, ck)
+    back = runfile.read_checkpoint(path)
+    assert back.step == 12345 and back.status == "running" and back.driver["next"] == {"vane": 12350}
+    s = back.state
+    assert np.array_equal(s["position"], state["position"]) and s["tag"].dtype == np.uint32
+    assert s["step"] == 12345 and isinstance(s["step"], int) and s["big"] == 2**63 + 5
+    assert len(s["wall_shear"]) == 2 and np.array_equal(s["wall_shear"][0], state["wall_shear"][0])
+    assert s["wall_shear"][1].shape == (0, 3)
+    assert s["none"] is None and s["flag"] is True and s["name"] == "steel"
+    assert s["nested"] == {"a": 1.5, "b": (1, 2)}
+    assert np.array_equal(back.driver["arrays"]["theta_acc"], ck.driver["arrays"]["theta_acc"])
+
+
+def test_a_failed_checkpoint_write_leaves_the_previous_one(tmp_path, monkeypatch):
+    path = tmp_path / "run.h5.ckpt"
+    good = runfile.Checkpoint(state={"x": np.ones(3)}, driver={"step": 1}, scene="", resolved="{}")
+    runfile.write_checkpoint(path, good)
+
+    def boom(*a, **k):
+        raise RuntimeError("killed mid-write")
+
+    bad = runfile.Checkpoint(state={"x": np.full(3, 2.0), "y": object()}, driver={"step": 2}, scene="", resolved="{}")
+    with pytest.raises(TypeError):
+        runfile.write_checkpoint(path, bad)
+    monkeypatch.setattr(runfile.os, "replace", boom)
+    with pytest.raises(RuntimeError):
+        runfile.write_checkpoint(path, runfile.Checkpoint(state={"x": np.zeros(3)}, driver={"step": 3}, scene="",
+                                                          resolved="{}"))
+    back = runfile.read_checkpoint(path)
+    assert back.step == 1 and np.array_equal(back.state["x"], np.ones(3))
+
+
+def test_reader_truncates_to_the_samples_present_in_every_field(tmp_path):
+    path = str(tmp_path / "run.h5")
+    w = runfile.RunWriter.create(path, attrs={"scene": "", "resolved": "{}", "version": "x", "seed": 0},
+                                 shapes={"kinetic_energy": runfile.field_shapes("kinetic_energy", 4)})
+    w.publish()
+    for i in range(10):
+        w.append("kinetic_energy", 0.1 * i, {"translational": i, "rotational": -i})
+    w.flush()
+    # a reader sees the flushed samples while the writer is open (SWMR)
+    assert len(runfile.open_run(path)["kinetic_energy"]["time"]) == 10
+    w._h5["observables/kinetic_energy/time"].resize((12,))  # as if killed between two fields' resizes
+    w._h5.flush()
+    run = runfile.open_run(path)
+    ke = run["kinetic_energy"]
+    assert {k: len(v) for k, v in ke.items()} == {"time": 10, "translational": 10, "rotational": 10}
+    assert np.array_equal(ke["rotational"], -np.arange(10.0))
+    w.close()
+
+
+def _z_bruteforce(pos: np.ndarray, delta: float) -> float:
+    d = np.linalg.norm(pos[:, None, :] - pos[None, :, :], axis=-1)
+    np.fill_diagonal(d, np.inf)
+    return float(np.count_nonzero(d < 2 * R + delta)) / len(pos)
+
+
+def test_observables_agree_with_the_frames(tmp_path):
+    run = driver.run(SCENE, tmp_path / "run.h5", quiet=True)
+    f = run.frames
+    t = f["time"]
+    assert len(t) == 1001 and np.array_equal(f["tags"], np.arange(60))
+    assert np.allclose(t, np.arange(1001) * 1e-5, rtol=0, atol=1e-15)
+    pos, vel, om = f["position"], f["velocity"], f["omega"]
+    x0, y0 = run.axis_origin
+    x, y = pos[..., 0] - x0, pos[..., 1] - y0
+    vx, vy = vel[..., 0], vel[..., 1]
+    ang = x * vy - y * vx
+    for name in ("collective_rotation", "angular_momentum", "center_of_mass", "kinetic_energy", "coordination"):
+        assert np.array_equal(run[name]["time"], t), name
+    # Omega_c (eq. 3.1) and Theta_c (eq. 3.2)
+    cr = run["collective_rotation"]
+    omega_c = np.mean(ang / (x * x + y * y), axis=1)
+    assert np.allclose(cr["omega_c"], omega_c, rtol=1e-12, atol=1e-12 * np.abs(omega_c).max())
+    theta = np.unwrap(np.arctan2(y, x), axis=0)
+    refs = {"mean unwrapped angle": np.mean(theta - theta[0], axis=1),
+            "trapezoid": np.concatenate([[0.0], np.cumsum(0.5 * (omega_c[1:] + omega_c[:-1]) * 1e-5)]),
+            "left sum": np.concatenate([[0.0], np.cumsum(omega_c[:-1] * 1e-5)])}
+    scale = max(np.abs(v).max() for v in refs.values())
+    errors = {k: np.abs(cr["theta_c"] - v).max() / scale for k, v in refs.items()}
+    assert min(errors.values()) < 1e-10, errors
+    assert np.abs(cr["theta_c"]).max() > 1e-4  # the grains did turn
+    # M_ax, M_rot (sec. 3.1.4)
+    am = run["angular_momentum"]
+    m_ax = MASS * ang.sum(axis=1)
+    m_rot = (0.4 * MASS * R * R * om[..., 2]).sum(axis=1)
+    assert np.allclose(am["m_ax"], m_ax, rtol=1e-12, atol=1e-12 * np.abs(m_ax).max())
+    assert np.allclose(am["m_rot"], m_rot, rtol=1e-12, atol=1e-12 * np.abs(m_rot).max())
+    # X_CM, V_CM (equal masses)
+    com = run["center_of_mass"]
+    assert np.allclose(com["position"], pos.mean(axis=1), rtol=1e-13, atol=1e-16)
+    assert np.allclose(com["velocity"], vel.mean(axis=1), rtol=1e-12, atol=1e-12 * np.abs(vel).max())
+    # K, translational and rotational
+    ke = run["kinetic_energy"]
+    assert np.allclose(ke["translational"], 0.5 * MASS * (vel**2).sum(axis=(1, 2)), rtol=1e-12)
+    assert np.allclose(ke["rotational"], 0.5 * 0.4 * MASS * R * R * (om**2).sum(axis=(1, 2)), rtol=1e-12)
+    # Z(t) with tolerance delta = TOL R_min (sec. 5.2.1)
+    z = np.array([_z_bruteforce(p, TOL * R) for p in pos])
+    assert np.array_equal(run["coordination"]["z"], z)
+    assert z.max() > 0 and z.min() < z.max()  # contacts open and close during the run
+
+
+def test_unrecorded_observables_are_absent(tmp_path):
+    text = SCENE.split("[record]")[0] + "[record]\nkinetic_energy = 1e-4\n"
+    run = driver.run(text, tmp_path / "run.h5", quiet=True)
+    assert list(run.observables) == ["kinetic_energy"] and run.frames is None
+    with pytest.raises(KeyError, match="'vane' was not recorded"):
+        run["vane"]
+    resolved = run.resolved
+    assert resolved["dt"] == 1e-5 and resolved["seed"] == 11 and resolved["build"]["n_grains"] == 60
+    assert resolved["simulation"]["rayleigh_time"] == pytest.approx(6.7467e-5, rel=1e-4)
+    assert scenefile.load(run.scene).resolved == {k: v for k, v in resolved.items() if k not in ("build", "version")}
+
+
+def _kernel_has(*names: str) -> bool:
+    from granrust.system import System
+
+    return all(hasattr(System, n) for n in names)
+
+
+@pytest.mark.skipif(not _kernel_has("observe", "track"), reason="energy_balance needs System.observe/track (kernel, pending)")
+def test_energy_balance_residual_is_small_and_grows_with_dt(tmp_path):
+    """A vibrated dense bed: the residual of the energy balance (drive work - dissipated -
+    change of kinetic + potential + elastic energy) stays below 1e-3 of the energy that
+    went through the system (drive work + dissipated) at dt = 0.05 t_ray, and grows when dt
+    is raised to 0.2 t_ray (velocity Verlet: O(dt^2))."""
+    def relative_residual(fraction: float) -> float:
+        text = SCENE.replace("dt = 1e-5", f'dt = "{fraction} t_ray"').replace("velocity_sigma = 0.3", "velocity_sigma = 0.01")
+        text = text.split("[record]")[0] + "[record]\nenergy_balance = 1e-3\n"
+        run = driver.run(text, tmp_path / f"eb{fraction}.h5", quiet=True, overrides={"simulation.duration": 0.05})
+        eb = run["energy_balance"]
+        through = np.abs(eb["drive_work"]).max() + np.abs(eb["dissipated"]).max()
+        assert through > 0
+        return float(np.abs(eb["residual"]).max() / through)
+
+    small, large = relative_residual(0.05), relative_residual(0.2)
+    assert small < 1e-3
+    assert large > small

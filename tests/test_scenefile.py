@@ -1,0 +1,148 @@
+"""Scene files: thesis defaults, the sampling rule, and one clear error per bad input."""
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from granrust import scenefile
+from granrust.errors import SceneError
+
+BASE = {
+    "simulation": {"duration": 0.01, "dt": 1e-5, "seed": 3},
+    "container": {"kind": "box", "size": [0.03, 0.03, 0.05]},
+    "drive": {"kind": "sine", "frequency": 200.0, "gamma": 10.0},
+    "grains": {"count": 100},
+    "record": {"kinetic_energy": 1e-4},
+}
+
+
+def scene_with(**changes: object) -> dict:
+    """BASE with dotted keys set (value None deletes the key)."""
+    import copy
+
+    data = copy.deepcopy(BASE)
+    for dotted, value in changes.items():
+        node = data
+        *parents, last = dotted.split("__")
+        for p in parents:
+            node = node.setdefault(p, {})
+        if value is None:
+            node.pop(last, None)
+        else:
+            node[last] = value
+    return data
+
+
+def test_defaults_are_the_thesis_table_a1():
+    s = scenefile.load(scene_with(simulation={"duration": 0.01}, record={"kinetic_energy": 1e-3}))
+    r = s.resolved
+    assert r["contact"][0] | {} == {"pair": ["steel", "steel"], "kn": 153e6, "kt": 190e6, "gamma_n": 3.1e4,
+                                    "gamma_t": 9.3e3, "mu": 0.5, "source": "table A.1"}
+    assert r["container"]["walls"] == {"kn": 617e5, "kt": 725e5, "gamma_n": 1.2e7, "gamma_t": 1.0e5, "mu": 0.5,
+                                       "tangential": True, "arm": "contact"}
+    # Rayleigh time of the softened steel grain (SEED-NOTES: 6.7467e-5 s), dt = 0.2 t_ray (sec. 2.2.1).
+    assert r["simulation"]["rayleigh_time"] == pytest.approx(6.7467e-5, rel=1e-4)
+    assert r["dt"] == pytest.approx(0.2 * 6.7467e-5, rel=1e-4)
+    assert r["seed"] == 0 and r["simulation"]["threads"] == 0
+
+
+def test_gamma_and_amplitude_are_eq_1_2():
+    r = scenefile.load(scene_with(drive__gamma=39.8)).resolved["drive"]
+    assert r["amplitude"] == pytest.approx(39.8 * 9.81 / (2 * math.pi * 200.0) ** 2, rel=1e-12)
+    r2 = scenefile.load(scene_with(drive__gamma=None, drive__amplitude=r["amplitude"])).resolved["drive"]
+    assert r2["gamma"] == pytest.approx(39.8, rel=1e-12)
+
+
+def test_stiffness_from_young_and_poisson_matches_table_a1():
+    data = scene_with()
+    data["species"] = [{"name": "steel", "radius": 0.002, "density": 8000.0, "young": 210e6, "poisson": 0.293}]
+    data["contact"] = [{"pair": ["steel", "steel"], "gamma_n": 3.1e4}]
+    c = scenefile.load(data).resolved["contact"][0]
+    # Appendix A tabulates kn = 153e6, kt = 190e6 Pa from eq. 2.5 (to about 0.15 %, SEED-NOTES 2).
+    assert c["source"] == "eq. 2.5"
+    assert c["kn"] == pytest.approx(153e6, rel=2e-3) and c["kt"] == pytest.approx(190e6, rel=2e-3)
+
+
+def test_sampling_is_every_kth_step():
+    r = scenefile.load(scene_with(simulation__dt=1.35e-5, record={
+        "kinetic_energy": 5e-4, "frames": {"interval": 0.05, "subset": 10}})).resolved
+    k = round(5e-4 / 1.35e-5)
+    assert r["record"]["kinetic_energy"]["every"] == k == 37
+    assert r["record"]["kinetic_energy"]["interval"] == 37 * 1.35e-5
+    assert r["record"]["frames"]["every"] == round(0.05 / 1.35e-5)
+    assert r["simulation"]["n_steps"] == round(0.01 / 1.35e-5)
+
+
+def test_polydisperse_fractions_give_the_counts():
+    data = scene_with(grains__count=61)
+    data["species"] = [{"name": "mix", "radii": [0.0015, 0.002, 0.0025], "fractions": [0.5, 0.25, 0.25]}]
+    s = scenefile.load(data)
+    built = scenefile.build(s)
+    radii = built.system.radius
+    counts = [int((abs(radii - r) < 1e-12).sum()) for r in (0.0015, 0.002, 0.0025)]
+    assert sum(counts) == 61 and counts == [31, 15, 15] or counts == [30, 16, 15] or counts == [30, 15, 16]
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"container": {"kind": "cone_cylinder", "diamter": 0.09}},
+         "unknown key [container].diamter (did you mean 'diameter'?)"),
+        ({"container__sise": [0.1, 0.1, 0.1], "container__size": None}, "unknown key [container].sise (did you mean 'size'?)"),
+        ({"container__diameter": 0.09}, "unknown key [container].diameter (expected one of: kind, walls, size, top)"),
+        ({"grains__cuont": 5, "grains__count": None}, "unknown key [grains].cuont (did you mean 'count'?)"),
+        ({"grains__count": -5}, "[grains].count = -5: must be a positive integer"),
+        ({"grains__count": "many"}, "[grains].count = 'many': expected an integer, got a string"),
+        ({"grains__count": 10.0}, "[grains].count = 10.0: expected an integer, got a float"),
+        ({"container": None}, "missing required section [container]"),
+        ({"simulation__duration": None}, "missing required key [simulation].duration"),
+        ({"simulation__duration": -1.0}, "[simulation].duration = -1: must be > 0"),
+        ({"container__kind": "cylinder"}, "[container].kind = 'cylinder': expected one of"),
+        ({"container__size": [0.1, 0.1]}, "[container].size = [0.1, 0.1]: expected 3 numbers, got 2"),
+        ({"drive__kind": "sinus"}, "(did you mean 'sine'?)"),
+        ({"drive__amplitude": 1e-4}, "give exactly one of gamma"),
+        ({"record__kinetic_energy": 1e-6}, "[record].kinetic_energy = 1e-06 s is shorter than the time step"),
+        ({"record__kinetic_energy": 1.5e-5}, "[record].kinetic_energy = 1.5e-05 s is not within 1 % of a whole number"),
+        ({"record__kinetik_energy": 1e-4}, "unknown key [record].kinetik_energy (did you mean 'kinetic_energy'?)"),
+        ({"record__vane": 1e-4}, "[record].vane needs a [vane] section"),
+        ({"record__frames": {"interval": 1e-4, "subset": 500}}, "[record].frames.subset = 500: more than the 100"),
+        ({"simulation__dt": "0.2 t_rayleigh"}, "[simulation].dt = '0.2 t_rayleigh': expected seconds"),
+        ({"simulation__seed": True}, "[simulation].seed = True: expected an integer, got a boolean"),
+        ({"container__walls": {"mu": -0.1}}, "[container].walls.mu = -0.1: must be >= 0"),
+        ({"grains__fill": "hex"}, "[grains].fill = 'hex' needs [container].kind = 'quasi2d'"),
+        ({"simulaton": {"duration": 1.0}}, "unknown key scene.simulaton (did you mean 'simulation'?)"),
+    ],
+)
+def test_bad_scene_names_the_key(changes: dict, message: str):
+    with pytest.raises(SceneError) as err:
+        scenefile.load(scene_with(**changes))
+    assert message in str(err.value)
+    assert str(err.value).count("\n") == 0  # one clear line
+
+
+def test_bad_toml_text_and_species_errors():
+    with pytest.raises(SceneError, match="not valid TOML"):
+        scenefile.load("[simulation\nduration = 1\n")
+    data = scene_with()
+    data["species"] = [{"name": "steel", "radius": 0.002}]
+    data["contact"] = [{"pair": ["steel", "stel"]}]
+    with pytest.raises(SceneError, match=r"\[\[contact\]\]\[0\]\.pair names unknown species 'stel' \(did you mean 'steel'\?\)"):
+        scenefile.load(data)
+    data["contact"] = []
+    data["species"] = [{"name": "mix", "radii": [0.001, 0.002], "fractions": [0.5, 0.6]}]
+    with pytest.raises(SceneError, match=r"\[\[species\]\]\[0\]\.fractions = \[0.5, 0.6\]: must sum to 1"):
+        scenefile.load(data)
+
+
+def test_grains_that_do_not_fit_are_refused_before_running():
+    with pytest.raises(SceneError, match=r"\[grains\]\.count = 100000 does not fit in the container"):
+        scenefile.build(scenefile.load(scene_with(grains__count=100000)))
+
+
+def test_toml_text_and_file_give_the_same_scene(tmp_path):
+    text = scenefile._to_toml(BASE)
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    assert scenefile.load(path).resolved == scenefile.load(text).resolved == scenefile.load(BASE).resolved
+    assert scenefile.load(path).text == text
