@@ -14,6 +14,8 @@ from granrust.errors import SceneError
 
 EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "examples").glob("*.toml"))
 SHORT_STEPS = 400
+#: CI runs pour at most this many grains (the builders' pour dominates the cost otherwise).
+CI_GRAINS = 400
 THESIS_SETUPS = {"vane", "cylinder", "cylinder_conserving", "lid_torque", "quasi2d_pour", "quasi2d_hex", "periodic_box"}
 
 
@@ -30,12 +32,15 @@ def test_example_parses(path: Path):
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])
 def test_example_runs_briefly(path: Path, tmp_path: Path):
-    dt = scenefile.load(path).dt
-    scene = scenefile.load(path, overrides={"simulation.duration": SHORT_STEPS * dt})
+    full = scenefile.load(path)
+    overrides = {"simulation.duration": SHORT_STEPS * full.dt}
+    if (full.resolved["grains"]["count"] or 0) > CI_GRAINS:
+        overrides["grains.count"] = CI_GRAINS
+    scene = scenefile.load(path, overrides=overrides)
     try:
         result = driver.execute(scene, tmp_path / "run.h5", quiet=True, threads=1)
     except SceneError as exc:
-        if "does not provide yet" in str(exc):
+        if "does not provide yet" in str(exc) or "the installed kernel lacks" in str(exc):
             pytest.skip(str(exc))
         raise
     assert result.status == "complete" and result.step == SHORT_STEPS

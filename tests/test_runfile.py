@@ -3,6 +3,7 @@ observables against the same quantities computed here from the recorded frames."
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -192,3 +193,19 @@ def test_energy_balance_residual_is_small_and_grows_with_dt(tmp_path):
     small, large = relative_residual(0.05), relative_residual(0.2)
     assert small < 1e-3
     assert large > small
+
+
+def test_angular_momentum_is_conserved_without_tangential_walls(tmp_path):
+    """Sec. 3.1.4: with the walls' tangential interaction off, the total angular momentum
+    about the axis, M_ax + M_rot, keeps its initial value (zero) while both parts fluctuate."""
+    import granrust.scenes as scenes
+
+    if not hasattr(scenes, "vibrated_cylinder"):
+        pytest.skip("needs granrust.scenes.vibrated_cylinder")
+    path = Path(__file__).resolve().parents[1] / "examples" / "cylinder_conserving.toml"
+    run = driver.run(path, tmp_path / "run.h5", quiet=True,
+                     overrides={"grains.count": 300, "simulation.duration": 3000 * 1.35e-5})
+    am = run["angular_momentum"]
+    scale = np.abs(am["m_ax"]).max()
+    assert scale > 1e-9
+    assert np.abs(am["m_ax"] + am["m_rot"]).max() < 1e-9 * scale

@@ -21,6 +21,8 @@ _LAZY = {
     "CylinderWall": "granrust.system",
     "ConeWall": "granrust.system",
     "MeshWall": "granrust.system",
+    "Vane": "granrust.system",
+    "Lid": "granrust.system",
     "STEEL_STEEL": "granrust.system",
     "STEEL_WALL": "granrust.system",
     "rayleigh_time": "granrust.system",

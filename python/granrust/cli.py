@@ -146,20 +146,19 @@ def _demo(out: str, seconds: float, threads: int | None, quiet: bool) -> int:
     from granrust.errors import SceneError
 
     os.makedirs(out, exist_ok=True)
+    path = os.path.join(out, "run.h5")
     example = Path(__file__).resolve().parents[2] / "examples" / "vane.toml"
-    scene = None
+    result = None
     if example.exists():
         try:
             scene = scenefile.load(example, overrides={"grains.count": 300, "simulation.duration": 2.0})
-            scenefile.build(scene)
+            result = driver.execute(scene, path, threads=threads, quiet=quiet, wall_limit=seconds, force=True)
         except SceneError as exc:
             if not quiet:
-                print(f"demo: {example.name} cannot be built here ({exc}); using a vibrated box", file=sys.stderr)
-            scene = None
-    if scene is None:
-        scene = scenefile.load(DEMO_FALLBACK)
-    path = os.path.join(out, "run.h5")
-    result = driver.execute(scene, path, threads=threads, quiet=quiet, wall_limit=seconds, force=True)
+                print(f"demo: {example.name} cannot run here ({exc}); using a vibrated box", file=sys.stderr)
+    if result is None:
+        result = driver.execute(scenefile.load(DEMO_FALLBACK), path, threads=threads, quiet=quiet,
+                                wall_limit=seconds, force=True)
     if result.status == "diverged":
         return _report(result)
     text = _analyze(path, os.path.join(out, "plots"))

@@ -104,6 +104,17 @@ class RunResult:
 
 
 # ----------------------------------------------------------------------------- observables
+def _check_observables(record: Mapping[str, Any]) -> None:
+    from granrust.system import System
+
+    if hasattr(System, "observe"):
+        return
+    for name in record:
+        if name != "frames" and name not in PYTHON_OBSERVABLES:
+            raise SceneError(f"[record].{name} needs the kernel's System.observe({name!r}), which this "
+                             "installation does not provide yet")
+
+
 class Observers:
     """Samples the recorded observables of a built scene, from the kernel when it provides
     them, else from the state arrays (see the module docstring). Holds the Python-side
@@ -124,6 +135,9 @@ class Observers:
         self.wall_index = None
         if "wall_force" in record:
             wall = record["wall_force"]["wall"]
+            if isinstance(wall, int):
+                built.walls.setdefault(str(wall), wall)
+                wall = str(wall)
             if wall not in built.walls:
                 raise SceneError(f"[record].wall_force.wall = {wall!r}: the container has walls "
                                  f"{', '.join(map(repr, built.walls)) or '(none named)'}")
@@ -324,6 +338,7 @@ class _Run:
         self.quiet = quiet
         self.every = checkpoint_every
         self.wall_limit = wall_limit
+        _check_observables(scene.resolved["record"])  # before the (possibly long) build
         self.built = scenefile.build(scene, threads=threads)
         self.system = self.built.system
         rec = scene.resolved["record"]

@@ -51,12 +51,21 @@ SAMPLING_TOLERANCE = 0.01
 STEEL = {"name": "steel", "radius": 0.002, "density": 8000.0, "young": 210e6, "poisson": 0.293}
 STEEL_STEEL = {"kn": 153e6, "kt": 190e6, "gamma_n": 3.1e4, "gamma_t": 9.3e3, "mu": 0.5}
 STEEL_WALL = {"kn": 617e5, "kt": 725e5, "gamma_n": 1.2e7, "gamma_t": 1.0e5, "mu": 0.5}
+#: Table A.3 (chapter 6: lid and torque-driven vane), the values of fig. 6.1's caption as
+#: chosen by granrust.scenes.TABLE_A3.
+STEEL_STEEL_A3 = {"kn": 120e6, "kt": 190e6, "gamma_n": 2.9e7, "gamma_t": 2.3e5, "mu": 0.5}
+STEEL_WALL_A3 = {"kn": 617e5, "kt": 190e6, "gamma_n": 2.9e7, "gamma_t": 2.3e5, "mu": 0.5}
+#: The appendix-A table whose values are the defaults of a set-up: contact defaults.
+TABLES = {"table A.1": (STEEL_STEEL, STEEL_WALL), "table A.2": (STEEL_STEEL, STEEL_WALL),
+          "table A.3": (STEEL_STEEL_A3, STEEL_WALL_A3)}
 DEFAULT_DT_FRACTION = 0.2
 DEFAULT_FREQUENCY = 200.0
 DEFAULT_NOISE_BAND = (200.0, 400.0)
 #: Lid mass (sec. 6.2) and vane torque used by the chapter-6 set-up.
 DEFAULT_LID_MASS = 0.218
 HEX_DEFECTS = ("BL", "BR", "TL", "TR", "SD", "ND")
+_VANE_DEFAULTS = {"n_long": 10, "n_high": 4, "sphere_radius": 3e-3, "sphere_mass": 0.113e-3, "angle": 0.0,
+                  "centre": None}
 
 _REQUIRED = object()
 
@@ -210,7 +219,8 @@ def load(source: str | Path | Mapping, *, overrides: Mapping[str, Any] | None = 
         data = copy.deepcopy(dict(source))
         text = _to_toml(data)
     else:
-        if isinstance(source, Path) or (isinstance(source, str) and "\n" not in source and source.endswith(".toml")):
+        if isinstance(source, Path) or (isinstance(source, str) and "\n" not in source
+                                        and (source.endswith(".toml") or Path(source).is_file())):
             path = str(source)
             try:
                 text = Path(source).read_text()
@@ -256,11 +266,13 @@ def resolve(data: Mapping) -> dict:
         raise SceneError("missing required section [simulation] (at least duration = ...)")
     del root
     out: dict[str, Any] = {}
+    out["table"] = _table(data)
+    grain_defaults, wall_defaults = TABLES[out["table"]]
     out["species"] = _resolve_species(data.get("species"))
     names = [s["name"] for s in out["species"]]
-    out["contact"] = _resolve_contacts(data.get("contact", []), out["species"])
-    out["container"] = _resolve_container(data["container"])
-    out["drive"] = _resolve_drive(data.get("drive"))
+    out["contact"] = _resolve_contacts(data.get("contact", []), out["species"], grain_defaults, out["table"])
+    out["container"] = _resolve_container(data["container"], wall_defaults)
+    out["drive"] = _resolve_drive(data.get("drive"), out["container"]["kind"])
     out["grains"] = _resolve_grains(data["grains"], names, out["container"]["kind"])
     out["vane"] = _resolve_vane(data["vane"]) if "vane" in data else None
     out["lid"] = _resolve_lid(data["lid"]) if "lid" in data else None
@@ -274,6 +286,18 @@ def resolve(data: Mapping) -> dict:
     out["dt"] = out["simulation"]["dt"]
     out["rayleigh_time"] = out["simulation"]["rayleigh_time"]
     return out
+
+
+def _table(data: Mapping) -> str:
+    """The appendix-A table of the set-up: A.3 for the cylinder with lid or driven vane
+    (chap. 6), A.2 for the layers and the periodic box (chap. 5), A.1 otherwise."""
+    kind = data["container"].get("kind") if isinstance(data["container"], dict) else None
+    vane = data.get("vane") if isinstance(data.get("vane"), dict) else {}
+    if kind == "cone_cylinder" and ("lid" in data or vane.get("mode") == "torque"):
+        return "table A.3"
+    if kind in ("quasi2d", "periodic_box"):
+        return "table A.2"
+    return "table A.1"
 
 
 def _resolve_species(raw: Any) -> list[dict]:
@@ -308,7 +332,7 @@ def _resolve_species(raw: Any) -> list[dict]:
     return out
 
 
-def _resolve_contacts(raw: list, species: list[dict]) -> list[dict]:
+def _resolve_contacts(raw: list, species: list[dict], defaults: Mapping[str, float], table: str) -> list[dict]:
     names = [s["name"] for s in species]
     given: dict[tuple[int, int], dict] = {}
     for i, entry in enumerate(raw):
@@ -330,52 +354,53 @@ def _resolve_contacts(raw: list, species: list[dict]) -> list[dict]:
         if not t.has("kn") and a["young"] is not None and b["young"] is not None:
             from granrust import _core
             kn, kt = _core.stiffness_from_materials(a["young"], a["poisson"], b["young"], b["poisson"])
-            row = {"kn": kn, "kt": kt, **{k: t.float(k, STEEL_STEEL[k], lo=0.0, lo_open=False)
+            row = {"kn": kn, "kt": kt, **{k: t.float(k, defaults[k], lo=0.0, lo_open=False)
                                           for k in ("gamma_n", "gamma_t", "mu")}, "source": "eq. 2.5"}
         else:
-            row = {**_contact_row(t, STEEL_STEEL), "source": "given" if t.has("kn") else "table A.1"}
+            row = {**_contact_row(t, defaults), "source": "given" if t.has("kn") else table}
         given[key] = row
     out = []
     for a in range(len(species)):
         for b in range(a, len(species)):
-            row = given.get((a, b), {**STEEL_STEEL, "source": "table A.1"})
+            row = given.get((a, b), {**defaults, "source": table})
             out.append({"pair": [names[a], names[b]], **row})
     return out
 
 
 _CONTAINER_KEYS = {
-    "cone_cylinder": ("diameter", "height", "cone_slope"),
+    "cone_cylinder": ("diameter", "height", "volume", "top"),
     "box": ("size", "top"),
     "periodic_box": ("size", "top"),
     "quasi2d": ("width", "gap", "height", "periodic_x"),
 }
 
 
-def _resolve_container(raw: Any) -> dict:
+def _resolve_container(raw: Any, wall_defaults: Mapping[str, float]) -> dict:
     probe = _Table("[container]", raw, tuple(raw) if isinstance(raw, dict) else ())
     kind = probe.str("kind", choices=_CONTAINER_KEYS)
     t = _Table("[container]", raw, ("kind", "walls", *_CONTAINER_KEYS[kind]))
     out: dict[str, Any] = {"kind": kind}
     walls = _Table("[container].walls", t.raw("walls", {}), ("kn", "kt", "gamma_n", "gamma_t", "mu", "tangential", "arm"))
-    out["walls"] = {**_contact_row(walls, STEEL_WALL), "tangential": walls.bool("tangential", True),
+    out["walls"] = {**_contact_row(walls, wall_defaults), "tangential": walls.bool("tangential", True),
                     "arm": walls.str("arm", "contact", choices=("contact", "surface"))}
     if kind == "cone_cylinder":
         out["diameter"] = t.float("diameter", 0.090)
-        out["height"] = t.float("height", None)
-        out["cone_slope"] = t.float("cone_slope", None)
+        out["height"] = t.float("height", 0.047)
+        out["volume"] = t.float("volume", 245e-6)
+        out["top"] = t.bool("top", False)
     elif kind in ("box", "periodic_box"):
         default = [0.098, 0.098, 0.1] if kind == "periodic_box" else _REQUIRED
         out["size"] = t.floats("size", default, length=3)
-        out["top"] = t.bool("top", True)
+        out["top"] = t.bool("top", kind == "box")
     else:
-        out["width"] = t.float("width", 0.032)
+        out["width"] = t.float("width", None)
         out["gap"] = t.float("gap", None)
-        out["height"] = t.float("height", 0.1)
+        out["height"] = t.float("height", None)
         out["periodic_x"] = t.bool("periodic_x", True)
     return out
 
 
-def _resolve_drive(raw: Any) -> dict:
+def _resolve_drive(raw: Any, container: str) -> dict:
     if raw is None:
         return {"kind": "none"}
     probe = _Table("[drive]", raw, tuple(raw) if isinstance(raw, dict) else ())
@@ -396,8 +421,9 @@ def _resolve_drive(raw: Any) -> dict:
         else:
             amplitude = t.float("amplitude")
             gamma = amplitude * (2 * math.pi * freq) ** 2 / STANDARD_GRAVITY
-        return {"kind": "sine", "frequency": freq, "gamma": gamma, "amplitude": amplitude,
-                "phase": t.float("phase", 0.0, lo=None)}
+        # the plates of chapter 5 move as A cos(2 pi f t) (sec. 5.1.1), the cylinder as A sin
+        phase = t.float("phase", 0.5 * math.pi if container in ("quasi2d", "periodic_box") else 0.0, lo=None)
+        return {"kind": "sine", "frequency": freq, "gamma": gamma, "amplitude": amplitude, "phase": phase}
     t = _Table("[drive]", raw, ("kind", "band", "gamma", "seed"))
     band = t.floats("band", list(DEFAULT_NOISE_BAND), length=2)
     if band[0] >= band[1]:
@@ -419,7 +445,9 @@ def _resolve_grains(raw: Any, species: list[str], container: str) -> dict:
         if t.has("defects"):
             raise SceneError(f"[grains].defects is only meaningful with fill = 'hex' (fill is '{fill}')")
         out["count"] = t.int("count")
-    out["velocity_sigma"] = t.float("velocity_sigma", 0.0 if fill == "pour" else 0.01, lo=0.0, lo_open=False)
+    # hex: the builder's sigma (small enough to keep the crystal stable, sec. 5.1.1)
+    default_sigma = {"pour": 0.0, "lattice": 0.01, "hex": None}[fill]
+    out["velocity_sigma"] = t.float("velocity_sigma", default_sigma, lo=0.0, lo_open=False)
     return out
 
 
@@ -507,7 +535,11 @@ def _resolve_record(raw: Any, scene: dict) -> dict:
         if name == "coordination":
             entry["tolerance"] = sub.float("tolerance", 0.0, lo=0.0, lo_open=False) if sub else 0.0
         if name == "wall_force":
-            entry["wall"] = sub.str("wall", "bottom") if sub else "bottom"
+            wall = sub.raw("wall", "bottom") if sub else "bottom"
+            if isinstance(wall, bool) or not isinstance(wall, (str, int)) or (isinstance(wall, int) and wall < 0):
+                raise SceneError(f"[record].wall_force.wall = {wall!r}: expected a wall name such as \"bottom\" "
+                                 "or a wall index >= 0")
+            entry["wall"] = wall
         if name == "vane" and scene["vane"] is None:
             raise SceneError("[record].vane needs a [vane] section")
         if name == "lid" and scene["lid"] is None:
@@ -591,7 +623,7 @@ def build(scene: Scene, *, threads: int | None = None) -> Built:
     r = scene.resolved
     kind = r["container"]["kind"]
     nthreads = r["simulation"]["threads"] if threads is None else threads
-    builder = _scene_builder(kind)
+    builder = _scene_builder(kind, r["grains"]["fill"])
     if builder is not None:
         built = _build_with_builder(builder, r, nthreads)
     elif kind in ("box", "periodic_box", "quasi2d") and r["grains"]["fill"] != "hex":
@@ -610,11 +642,15 @@ def build(scene: Scene, *, threads: int | None = None) -> Built:
 _BUILDERS = {"cone_cylinder": "vibrated_cylinder", "quasi2d": "quasi2d_layer", "periodic_box": "periodic_box"}
 
 
-def _scene_builder(kind: str) -> Callable | None:
+def _scene_builder(kind: str, fill: str) -> Callable | None:
+    """The builder of :mod:`granrust.scenes` for a container kind, if installed (the
+    ``lattice`` fill of the plane-walled containers is built here)."""
     import granrust.scenes as scenes
 
     name = _BUILDERS.get(kind)
-    return getattr(scenes, name, None) if name else None
+    if name is None or (kind != "cone_cylinder" and fill == "lattice"):
+        return None
+    return getattr(scenes, name, None)
 
 
 def _motion(r: dict) -> Any:
@@ -646,56 +682,100 @@ def _contacts(r: dict) -> Any:
     return table
 
 
-def _build_with_builder(builder: Callable, r: dict, threads: int) -> Built:
-    """Call a scene builder of :mod:`granrust.scenes` with the keywords it accepts."""
-    from granrust import system as gs
+def _grain_species(r: dict) -> dict:
+    return r["species"][[s["name"] for s in r["species"]].index(r["grains"]["species"])]
 
+
+def _thesis_parameters(r: dict) -> Any:
+    """The builder's appendix-A table with the scene's values put in (only those that differ
+    from the table, so that the builder's provenance notes stay where nothing changed)."""
+    import granrust.scenes as scenes
+
+    base = getattr(scenes, "TABLE_" + r["table"].split()[-1].replace(".", ""))
+    sp = _grain_species(r)
+    name = sp["name"]
+    grain = next(c for c in r["contact"] if c["pair"] == [name, name])
+    changes: dict[str, Any] = {"grain": _params(grain), "wall": _params(r["container"]["walls"]),
+                               "density": sp["density"], "dt": r["simulation"]["dt"],
+                               "t_ray": r["simulation"]["rayleigh_time"]}
+    if sp["young"] is not None:
+        changes.update(young=sp["young"], poisson=sp["poisson"])
+    changes = {k: v for k, v in changes.items() if getattr(base, k) != v}
+    return base.with_(**changes) if changes else base
+
+
+def _build_with_builder(builder: Callable, r: dict, threads: int) -> Built:
+    """Build with a scene builder of :mod:`granrust.scenes`, translating the resolved scene
+    into the builder's arguments."""
     c, g, sim = r["container"], r["grains"], r["simulation"]
-    species = r["species"][[s["name"] for s in r["species"]].index(g["species"])]
-    d = r["drive"]
-    kwargs: dict[str, Any] = {
-        "n_grains": g["count"], "seed": sim["seed"], "threads": threads, "dt": sim["dt"],
-        "gamma": d.get("gamma", 0.0), "freq": d.get("frequency", DEFAULT_FREQUENCY), "drive": _motion(r),
-        "tangential_walls": c["walls"]["tangential"], "wall_params": _params(c["walls"]),
-        "contacts": _contacts(r), "radius": species["radii"][0] if len(species["radii"]) == 1 else None,
-        "radii": species["radii"], "fractions": species["fractions"], "density": species["density"],
-        "fill": g["fill"], "defects": g.get("defects"), "velocity_sigma": g["velocity_sigma"],
-    }
-    if g["fill"] == "hex":
-        kwargs["packing"] = g["defects"]
-    for k in ("diameter", "height", "cone_slope", "size", "top", "width", "gap", "periodic_x"):
-        if c.get(k) is not None:
-            kwargs[k] = c[k]
-    # The vane and the lid go to the builder as objects when every value is known, else as
-    # the resolved specification (the builder places them: vane centre, lid on the bed).
-    kwargs["vane"] = None
-    if r["vane"] is not None:
-        v = {k: x for k, x in r["vane"].items() if x is not None}
-        if "centre" in v and hasattr(gs, "Vane"):
-            kwargs["vane"] = gs.Vane(**{**v, "centre": tuple(v["centre"])})
+    sp = _grain_species(r)
+    radius = sp["radii"][0] if len(sp["radii"]) == 1 else list(sp["radii"])
+    fractions = None if len(sp["radii"]) == 1 else list(sp["fractions"])
+    motion = _motion(r)
+    common: dict[str, Any] = {"drive": motion if motion is not None else "static", "seed": sim["seed"],
+                              "dt": sim["dt"], "threads": threads, "params": _thesis_parameters(r)}
+    name = builder.__name__
+    if c["kind"] == "cone_cylinder":
+        from granrust.scenes import ConeCylinder
+
+        geometry = {k: c[k] for k in ("diameter", "height", "volume") if c.get(k) is not None}
+        vane = r["vane"]
+        for key in ("n_long", "n_high", "sphere_radius", "sphere_mass", "angle", "centre"):
+            if vane is not None and vane[key] != _VANE_DEFAULTS[key]:
+                raise SceneError(f"[vane].{key} = {vane[key]!r}: granrust.scenes.vibrated_cylinder builds the "
+                                 f"thesis vane only ({key} = {_VANE_DEFAULTS[key]!r})")
+        kwargs = dict(common, n_grains=g["count"], vane=None if vane is None else vane["mode"],
+                      lid=None if r["lid"] is None else r["lid"]["mass"], tangential_walls=c["walls"]["tangential"],
+                      radius=radius, fractions=fractions, container=ConeCylinder(**geometry), top=c["top"])
+        if vane is not None and vane["mode"] == "torque":
+            kwargs["torque"] = vane["torque"]
+        if r["lid"] is not None and r["lid"]["height"] is not None:
+            raise SceneError("[lid].height: granrust.scenes.vibrated_cylinder settles the lid on the bed; "
+                             "leave height out")
+    elif c["kind"] == "quasi2d":
+        kwargs = dict(common, periodic_x=c["periodic_x"])
+        if c["width"] is not None:
+            kwargs["width"] = c["width"]
+        if c["height"] is not None:
+            kwargs["height"] = c["height"]
+        if g["fill"] == "hex":
+            if len(sp["radii"]) != 1:
+                raise SceneError(f"[grains].fill = 'hex' needs a monodisperse species ('{sp['name']}' has radii "
+                                 f"{sp['radii']})")
+            kwargs.update(packing=g["defects"], radius=radius)
+            if g["velocity_sigma"] is not None:
+                kwargs["sigma"] = g["velocity_sigma"]
         else:
-            kwargs["vane"] = v
-    kwargs["lid"] = None
-    if r["lid"] is not None:
-        lid = {k: x for k, x in r["lid"].items() if x is not None}
-        kwargs["lid"] = gs.Lid(**lid) if "height" in lid and hasattr(gs, "Lid") else lid
-    params = inspect.signature(builder).parameters
-    accepts_all = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
-    call = {k: v for k, v in kwargs.items() if accepts_all or k in params}
-    for k in ("diameter", "height", "cone_slope", "size", "width", "gap"):
-        if k in kwargs and k not in call and c.get(k) is not None:
-            raise SceneError(f"[container].{k} is not supported by granrust.scenes.{builder.__name__}")
+            kwargs.update(packing="random", n_grains=g["count"], radii=list(sp["radii"]), fractions=fractions)
+        if c["gap"] is not None:
+            raise SceneError("[container].gap: granrust.scenes.quasi2d_layer sets the gap to 2 R_max (sec. 5.1.1); "
+                             "leave it out")
+    else:  # periodic_box
+        kwargs = dict(common, n_grains=g["count"], size=tuple(c["size"][:2]), radius=radius, fractions=fractions,
+                      top=c["size"][2] if c["top"] else None)
     try:
-        made = builder(**call)
+        made = builder(**kwargs)
     except TypeError as exc:
-        raise SceneError(f"granrust.scenes.{builder.__name__} refused the scene: {exc}") from None
-    system = made.system
-    axis = tuple(map(float, getattr(made, "axis", (0.0, 0.0))))[:2]
-    walls = {}
-    if getattr(made, "bottom_wall", None) is not None:
-        walls["bottom"] = int(made.bottom_wall)
-    walls.update({str(k): int(v) for k, v in dict(getattr(made, "walls_by_name", {}) or {}).items()})
-    return Built(system=system, axis=axis, walls=walls, info={"builder": f"granrust.scenes.{builder.__name__}"})
+        raise SceneError(f"granrust.scenes.{name} refused the scene: {exc}") from None
+    walls = {} if made.bottom_wall is None else {"bottom": int(made.bottom_wall)}
+    info = {"builder": f"granrust.scenes.{name}", "builder_resolved": _plain(made.resolved),
+            "preparation": _plain(getattr(made, "preparation", {}))}
+    return Built(system=made.system, axis=tuple(map(float, made.axis))[:2], walls=walls, info=info)
+
+
+def _plain(value: Any) -> Any:
+    """JSON-able copy of a builder's resolved dict (numpy scalars/arrays to Python)."""
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (str, int, float, bool)) or value is None:
+        return value
+    return repr(value)
 
 
 def _build_plane_container(r: dict, threads: int) -> Built:
@@ -718,7 +798,7 @@ def _build_plane_container(r: dict, threads: int) -> Built:
         gap = c["gap"] if c["gap"] is not None else 2 * rmax
         if gap < 2 * rmax:
             raise SceneError(f"[container].gap = {gap:g}: must be at least one grain diameter {2 * rmax:g}")
-        size = [c["width"], gap, c["height"]]
+        size = [0.032 if c["width"] is None else c["width"], gap, 0.05 if c["height"] is None else c["height"]]
         periodic = (c["periodic_x"], False, False)
     else:
         size = list(c["size"])

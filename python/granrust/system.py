@@ -227,6 +227,72 @@ def _shared_drive(walls: Sequence[Wall]) -> dict | None:
     return next(iter(motions.values())).to_dict() if motions else None
 
 
+@dataclass(frozen=True)
+class Vane:
+    """The vane tracer (thesis sec. 2.2.1): ``n_long x n_high`` spheres of radius
+    ``sphere_radius`` at a centre spacing of one radius, glued into a blade that turns about
+    the vertical axis through ``centre`` only (``mode="free"``) or is driven by a constant
+    ``torque`` in N m (``mode="torque"``, sec. 6.2). With the defaults the blade is
+    33 x 6 x 15 mm, the surface has valleys of depth R(1 - sqrt(3)/2), and the moment of
+    inertia is sum m (rho^2 + 2/5 R^2) = 351.9 g mm^2 (the real vane: 353 g mm^2).
+    ``params`` is the grain-vane contact: steel-steel, as in the thesis (table A.1 note).
+    The vane is fixed in the lab frame (mechanically isolated from the container)."""
+
+    centre: tuple[float, float, float]
+    mode: str = "free"
+    torque: float = 0.0
+    n_long: int = 10
+    n_high: int = 4
+    sphere_radius: float = 3e-3
+    sphere_mass: float = 0.113e-3
+    params: ContactParams = STEEL_STEEL
+    angle: float = 0.0
+    omega: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.mode not in ("free", "torque"):
+            raise SceneError(f"vane.mode = {self.mode!r}: expected 'free' or 'torque'")
+        if self.mode == "free" and self.torque != 0.0:
+            raise SceneError("vane.torque is only used with mode = 'torque'")
+        for name in ("n_long", "n_high"):
+            if getattr(self, name) < 1:
+                raise SceneError(f"vane.{name} = {getattr(self, name)}: must be >= 1")
+        for name in ("sphere_radius", "sphere_mass"):
+            if not getattr(self, name) > 0:
+                raise SceneError(f"vane.{name} = {getattr(self, name)}: must be > 0")
+
+    def sphere_positions(self) -> np.ndarray:
+        """Centres of the spheres, (n_long * n_high, 3): along the blade at ``angle`` from x."""
+        r = self.sphere_radius
+        along = (np.arange(self.n_long) - (self.n_long - 1) / 2) * r
+        up = (np.arange(self.n_high) - (self.n_high - 1) / 2) * r
+        a, u = np.meshgrid(along, up, indexing="ij")
+        c, s_ = math.cos(self.angle), math.sin(self.angle)
+        return np.column_stack([self.centre[0] + c * a.ravel(), self.centre[1] + s_ * a.ravel(),
+                                self.centre[2] + u.ravel()])
+
+    @property
+    def inertia(self) -> float:
+        """Moment of inertia about the axis, kg m^2."""
+        x = self.sphere_positions()
+        rho2 = (x[:, 0] - self.centre[0]) ** 2 + (x[:, 1] - self.centre[1]) ** 2
+        return float(np.sum(self.sphere_mass * (rho2 + 0.4 * self.sphere_radius**2)))
+
+
+@dataclass(frozen=True)
+class Lid:
+    """A horizontal plate of ``mass`` (218 g in sec. 6.2) whose lower face, the plane
+    ``z = height``, rests on the grains; it moves vertically only, under gravity and the
+    grains' forces."""
+
+    height: float
+    mass: float = 0.218
+    params: ContactParams = STEEL_WALL
+
+    def wall(self) -> "PlaneWall":
+        return PlaneWall(point=(0.0, 0.0, self.height), normal=(0.0, 0.0, -1.0), params=self.params)
+
+
 Contacts = Union[ContactParams, Mapping[tuple[int, int], ContactParams]]
 
 
@@ -307,6 +373,12 @@ class System:
     rebuild: str = "auto"
     clip_attraction: bool = False
     convention: str = "granrust"
+    bodies: Sequence[Vane] = ()
+    lid: Lid | None = None
+    axis: tuple[float, float] = (0.0, 0.0)
+    track_collective: bool = False
+    track_energy: bool = False
+    track_walls: Sequence[int] = ()
     _core: _core.System = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -333,15 +405,46 @@ class System:
             raise SceneError(f"convention = {self.convention!r}: expected 'granrust' or 'lammps'")
         if self.rebuild not in ("auto", "always"):
             raise SceneError(f"rebuild = {self.rebuild!r}: expected 'auto' or 'always'")
-        lo, hi = self._resolve_domain(pos, radii)
-        self._core = _core.System(
+        lo, hi = self._resolve_domain(np.vstack([pos] + [v.sphere_positions() for v in self.bodies]), radii)
+        pos, vel, omg, radii, masses, species, table = self._add_bodies(
             pos, _vectors("velocities", self.velocities, n), _vectors("omegas", self.omegas, n),
-            radii, masses, species, table, self.clip_attraction,
-            [w.to_dict(self.clip_attraction) for w in self.walls], _shared_drive(self.walls),
+            radii, masses, species, table)
+        walls = list(self.walls) + ([self.lid.wall()] if self.lid is not None else [])
+        lid = (len(walls) - 1, float(self.lid.mass)) if self.lid is not None else None
+        bodies = [{"members": list(range(start, start + v.n_long * v.n_high)), "centre": tuple(map(float, v.centre)),
+                   "omega": float(v.omega), "torque": float(v.torque)}
+                  for v, start in zip(self.bodies, self._body_starts)]
+        track = {"collective_axis": tuple(map(float, self.axis)) if self.track_collective else None,
+                 "energy": bool(self.track_energy), "walls": [int(w) for w in self.track_walls]}
+        self._n_grains = n
+        self._core = _core.System(
+            pos, vel, omg, radii, masses, species, table, self.clip_attraction,
+            [w.to_dict(self.clip_attraction) for w in walls], _shared_drive(walls), bodies, lid, track,
             tuple(map(float, self.gravity)), lo, hi, tuple(map(bool, self.periodic)), self.resolved_dt,
             skin=self.skin, threads=self.threads, max_initial_overlap=self.max_initial_overlap,
             rebuild_every_step=self.rebuild == "always", lammps_legacy=self.convention == "lammps",
         )
+
+    def _add_bodies(self, pos, vel, omg, radii, masses, species, table):
+        """Append each vane's spheres as particles of a species of their own, whose contact
+        with every grain species is the vane's ``params``."""
+        self._body_starts = []
+        for vane in self.bodies:
+            k = table.shape[0]
+            grown = np.empty((k + 1, k + 1, 5))
+            grown[:k, :k] = table
+            grown[k, :] = grown[:, k] = vane.params.row()
+            table = grown
+            x = vane.sphere_positions()
+            m = len(x)
+            self._body_starts.append(len(pos))
+            pos = np.vstack([pos, x])
+            vel = np.vstack([vel, np.zeros((m, 3))])
+            omg = np.vstack([omg, np.zeros((m, 3))])
+            radii = np.concatenate([radii, np.full(m, vane.sphere_radius)])
+            masses = np.concatenate([masses, np.full(m, vane.sphere_mass)])
+            species = np.concatenate([species, np.full(m, k, dtype=np.int64)])
+        return pos, vel, omg, radii, masses, species, table
 
     def _masses(self, radii: np.ndarray, n: int) -> np.ndarray:
         if self.masses is not None:
@@ -391,7 +494,8 @@ class System:
     # -- state ------------------------------------------------------------------------
     @property
     def n(self) -> int:
-        return self._core.n
+        """Number of grains (body spheres not included)."""
+        return self._n_grains
 
     @property
     def time(self) -> float:
@@ -413,40 +517,43 @@ class System:
     @property
     def position(self) -> np.ndarray:
         """Positions wrapped into the periodic box, (N, 3)."""
-        return self._core.position
+        return self._core.position[: self._n_grains]
 
     @property
     def unwrapped_position(self) -> np.ndarray:
-        return self._core.unwrapped_position
+        return self._core.unwrapped_position[: self._n_grains]
 
     @property
     def velocity(self) -> np.ndarray:
-        return self._core.velocity
+        return self._core.velocity[: self._n_grains]
 
     @property
     def omega(self) -> np.ndarray:
-        return self._core.omega
+        return self._core.omega[: self._n_grains]
 
     @property
     def force(self) -> np.ndarray:
-        return self._core.force
+        return self._core.force[: self._n_grains]
 
     @property
     def torque(self) -> np.ndarray:
-        return self._core.torque
+        return self._core.torque[: self._n_grains]
 
     @property
     def mass(self) -> np.ndarray:
-        return self._core.mass
+        return self._core.mass[: self._n_grains]
 
     @property
     def radius(self) -> np.ndarray:
-        return self._core.radius
+        return self._core.radius[: self._n_grains]
 
     def set_velocities(self, velocities: np.ndarray, omegas: np.ndarray | None = None) -> None:
-        v = _vectors("velocities", velocities, self.n)
-        w = self._core.omega if omegas is None else _vectors("omegas", omegas, self.n)
-        self._core.set_velocities(v, w)
+        """Replace the grains' velocities (and spins); bodies keep their own."""
+        v_all, w_all = self._core.velocity, self._core.omega
+        v_all[: self._n_grains] = _vectors("velocities", velocities, self._n_grains)
+        if omegas is not None:
+            w_all[: self._n_grains] = _vectors("omegas", omegas, self._n_grains)
+        self._core.set_velocities(v_all, w_all)
 
     # -- observables ------------------------------------------------------------------
     def kinetic_energy(self) -> tuple[float, float]:
@@ -463,6 +570,19 @@ class System:
     def momentum(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(linear, orbital angular, spin angular) momentum about the origin."""
         return self._core.momentum()
+
+    def observe(self, name: str, *, wall: int | None = None, tolerance: float = 0.0, body: int = 0) -> dict:
+        """The observable ``name`` now (names and fields of the HDF5 contract, DESIGN.md):
+        ``vane`` (theta, omega), ``lid`` (z, vz), ``collective_rotation`` (omega_c eq. 3.1,
+        theta_c eq. 3.2; needs ``track_collective``), ``angular_momentum`` (m_ax, m_rot about
+        ``axis``, sec. 3.1.4), ``center_of_mass`` (position, velocity), ``kinetic_energy``
+        (translational, rotational), ``coordination`` (z, contacts closer than
+        ``tolerance`` x the smaller radius count, sec. 5.2.1), ``wall_force`` (normal,
+        tangential, profile of wall ``wall``; needs it in ``track_walls``),
+        ``energy_balance`` (drive_work, dissipated, kinetic, potential, elastic, residual;
+        needs ``track_energy``). Grain observables exclude body spheres."""
+        ax = tuple(map(float, self.axis))
+        return self._core.observe(name, axis=ax, wall=wall, tolerance=tolerance, body=body)
 
     def contact_count(self) -> int:
         return self._core.contact_count()

@@ -3,6 +3,7 @@
 
 use crate::error::{DemError, Result};
 use crate::neighbor::PairList;
+use crate::observe::Trackers;
 use crate::state::Vec3;
 use crate::system::System;
 use crate::wall::Drive;
@@ -25,6 +26,11 @@ pub struct Snapshot {
     pub wall_shear: Vec<Vec<Vec3>>,
     /// Phasors of a noise drive (empty otherwise).
     pub drive_phasor: Vec<[f64; 2]>,
+    /// (theta, omega, torque) of each clump.
+    pub clumps: Vec<[f64; 3]>,
+    /// (z, vz, force) of the lid.
+    pub lid: Option<[f64; 3]>,
+    pub trackers: Trackers,
     pub step: u64,
     pub builds: u64,
 }
@@ -48,6 +54,9 @@ impl System {
                 Drive::Noise(n) => n.phasor.clone(),
                 _ => Vec::new(),
             },
+            clumps: self.clumps.iter().map(|c| [c.theta, c.omega, c.torque]).collect(),
+            lid: self.lid.map(|l| [l.z, l.vz, l.force]),
+            trackers: self.trackers.clone(),
             step: self.step,
             builds: self.builds,
         }
@@ -108,8 +117,24 @@ impl System {
             }
             n.phasor.clone_from(&s.drive_phasor);
         }
+        if s.clumps.len() != self.clumps.len() || s.lid.is_some() != self.lid.is_some() {
+            return bad(format!("{} bodies and lid {:?} for a system with {} and {:?}", s.clumps.len(), s.lid.is_some(), self.clumps.len(), self.lid.is_some()));
+        }
+        if (s.trackers.collective.is_some(), s.trackers.energy.is_some())
+            != (self.trackers.collective.is_some(), self.trackers.energy.is_some())
+        {
+            return bad("the tracked observables differ from the system's".into());
+        }
+        for (c, st) in self.clumps.iter_mut().zip(&s.clumps) {
+            (c.theta, c.omega, c.torque) = (st[0], st[1], st[2]);
+        }
+        if let (Some(l), Some(st)) = (&mut self.lid, s.lid) {
+            (l.z, l.vz, l.force) = (st[0], st[1], st[2]);
+        }
+        self.trackers = s.trackers.clone();
         self.step = s.step;
         self.builds = s.builds;
+        self.slot = self.parts.slot_of_tag().into_iter().map(|i| i as u32).collect();
         self.drive_now = self.drive.at(self.time());
         Ok(())
     }

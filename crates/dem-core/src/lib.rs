@@ -8,6 +8,7 @@
 //! grain moved more than half the skin ([`neighbor`]), pair forces into per-pair buffers
 //! and their per-particle reduction ([`contact`]), one pass per wall ([`wall`]), half kick.
 
+pub mod body;
 pub mod boundary;
 pub mod checkpoint;
 pub mod contact;
@@ -20,9 +21,11 @@ pub mod state;
 pub mod system;
 pub mod wall;
 
+pub use body::{Clump, ClumpSpec, Lid};
 pub use boundary::Domain;
 pub use checkpoint::Snapshot;
 pub use error::{DemError, Result};
+pub use observe::Tracking;
 pub use species::{rayleigh_time, stiffness_from_materials, ContactParams, Material, PairTable};
 pub use state::Vec3;
 pub use system::{Convention, RebuildPolicy, StageTimes, System, SystemConfig, DEFAULT_MAX_INITIAL_OVERLAP};

@@ -11,7 +11,10 @@ use crate::integrate::{self, Fault};
 use crate::neighbor::{CellGrid, PairList};
 use crate::species::{stable_time_step, PairTable};
 use crate::state::{Particles, Vec3, NO_BODY};
-use crate::wall::{wall_forces, Drive, Shape, Wall};
+use crate::body::{Clump, ClumpSpec, Lid};
+use crate::observe::{Trackers, Tracking};
+use crate::observe::trackers_impl::{CollectiveTracker, EnergyTracker};
+use crate::wall::{wall_forces, Drive, Shape, Wall, WallRecord};
 
 /// When the Verlet list is rebuilt.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -58,6 +61,10 @@ pub struct SystemConfig {
     pub walls: Vec<Wall>,
     /// Motion of the driven walls (the container).
     pub drive: Drive,
+    /// Rigid clumps (the vane); their members are particles of the arrays above.
+    pub clumps: Vec<ClumpSpec>,
+    /// A lid: (index of its plane wall, mass in kg).
+    pub lid: Option<(usize, f64)>,
     pub gravity: Vec3,
     pub domain: Domain,
     pub dt: f64,
@@ -69,6 +76,8 @@ pub struct SystemConfig {
     pub max_initial_overlap: f64,
     pub rebuild: RebuildPolicy,
     pub convention: Convention,
+    /// Per-step accumulations to keep (collective angle, energy balance, wall forces).
+    pub tracking: Tracking,
     /// Time at step 0.
     pub start_time: f64,
 }
@@ -87,6 +96,17 @@ pub struct System {
     pub(crate) drive_now: (Vec3, Vec3),
     /// Shear history of each wall with each particle, `wall_shear[w][slot]`.
     pub(crate) wall_shear: Vec<Vec<Vec3>>,
+    /// Walls whose force on each grain is written every step (lid, wall_force, energy).
+    pub(crate) recorded: Vec<bool>,
+    /// Per wall and slot: normal and tangential force on the grain, dissipated energy.
+    pub(crate) wall_record: Vec<Vec<[Vec3; 2]>>,
+    pub(crate) wall_dissipated: Vec<Vec<f64>>,
+    pub(crate) clumps: Vec<Clump>,
+    pub(crate) lid: Option<Lid>,
+    /// Internal slot of each tag.
+    pub(crate) slot: Vec<u32>,
+    /// Per-step accumulations, present only when tracked.
+    pub(crate) trackers: Trackers,
     pub(crate) gravity: Vec3,
     pub(crate) dt: f64,
     pub(crate) step: u64,
@@ -134,11 +154,35 @@ impl System {
             .num_threads(cfg.threads)
             .build()
             .map_err(|e| DemError::InvalidParameter { name: "threads".into(), value: cfg.threads as f64, expected: e.to_string() })?;
+        let mut parts = parts;
         let n = parts.len();
+        let clumps = build_clumps(&cfg, &mut parts)?;
+        let lid = build_lid(&cfg)?;
+        let mut recorded = vec![false; cfg.walls.len()];
+        if let Some(l) = &lid {
+            recorded[l.wall] = true;
+        }
+        for &w in &cfg.tracking.walls {
+            if w >= cfg.walls.len() {
+                return Err(DemError::InvalidParameter {
+                    name: "wall_force.wall".into(),
+                    value: w as f64,
+                    expected: format!("the index of one of the {} walls", cfg.walls.len()),
+                });
+            }
+            recorded[w] = true;
+        }
         let friction = cfg.table.any_friction();
         let mut system = Self {
             grid: CellGrid::new(&cfg.domain, range, n),
             wall_shear: vec![vec![Vec3::zeros(); n]; cfg.walls.len()],
+            wall_record: vec![Vec::new(); cfg.walls.len()],
+            wall_dissipated: vec![Vec::new(); cfg.walls.len()],
+            recorded,
+            clumps,
+            lid,
+            slot: (0..n as u32).collect(),
+            trackers: Trackers::default(),
             parts,
             domain: cfg.domain,
             table: cfg.table,
@@ -161,10 +205,71 @@ impl System {
             times: StageTimes::default(),
             pool: std::sync::Arc::new(pool),
         };
+        for k in 0..system.clumps.len() {
+            system.clumps[k].place(&mut system.parts, &system.slot);
+        }
         system.rebuild_neighbours();
         system.check_initial_overlaps(cfg.max_initial_overlap)?;
+        if cfg.tracking.energy {
+            system.trackers.energy = Some(EnergyTracker::default());
+        }
         system.compute_forces(0.0);
+        system.update_bodies(None);
+        system.start_tracking(&cfg.tracking);
         Ok(system)
+    }
+
+    fn start_tracking(&mut self, tracking: &Tracking) {
+        if let Some(axis) = tracking.collective_axis {
+            self.trackers.collective = Some(CollectiveTracker { axis, theta_c: 0.0, last_omega_c: self.omega_c(axis) });
+        }
+        if tracking.energy {
+            self.trackers.energy = Some(EnergyTracker {
+                initial: self.mechanical_energy(),
+                last_drive_power: self.drive_power(),
+                last_torque_power: self.torque_power(),
+                ..EnergyTracker::default()
+            });
+        }
+    }
+
+    /// Accumulate the tracked integrals over the step just taken (trapezoidal rule).
+    fn track(&mut self) {
+        let dt = self.dt;
+        if let Some(c) = self.trackers.collective {
+            let w = self.omega_c(c.axis);
+            self.trackers.collective =
+                Some(CollectiveTracker { theta_c: c.theta_c + 0.5 * (c.last_omega_c + w) * dt, last_omega_c: w, ..c });
+        }
+        if let Some(e) = self.trackers.energy {
+            let (drive, torque) = (self.drive_power(), self.torque_power());
+            self.trackers.energy = Some(EnergyTracker {
+                drive_work: e.drive_work + 0.5 * (e.last_drive_power + drive) * dt,
+                torque_work: e.torque_work + 0.5 * (e.last_torque_power + torque) * dt,
+                dissipated: e.dissipated + self.step_dissipation(),
+                last_drive_power: drive,
+                last_torque_power: torque,
+                ..e
+            });
+        }
+    }
+
+    pub(crate) fn pair_dissipation(&self) -> f64 {
+        self.buffers.dissipated()
+    }
+
+    /// Angle and angular velocity of clump `k` (the vane).
+    pub fn clump_state(&self, k: usize) -> Option<(f64, f64)> {
+        self.clumps.get(k).map(|c| (c.theta, c.omega))
+    }
+
+    pub fn clumps(&self) -> &[Clump] {
+        &self.clumps
+    }
+
+    /// Height and vertical velocity of the lid's plane.
+    pub fn lid_state(&self) -> Option<(f64, f64)> {
+        self.lid.map(|l| (l.z, l.vz))
     }
 
     pub fn len(&self) -> usize {
@@ -254,6 +359,12 @@ impl System {
     fn advance(&mut self) -> Result<()> {
         let dt = self.dt;
         let clock = Instant::now();
+        for c in &mut self.clumps {
+            c.kick_drift(&mut self.parts, &self.slot, dt);
+        }
+        if let Some(lid) = &mut self.lid {
+            lid.kick_drift(dt);
+        }
         let report = integrate::kick_drift(&mut self.parts, &self.reference, &self.domain, &self.gravity, dt);
         let drifted = Instant::now();
         self.times.integrate += (drifted - clock).as_secs_f64();
@@ -278,6 +389,8 @@ impl System {
         self.compute_forces(dt);
         let forced = Instant::now();
         let kicked = integrate::kick(&mut self.parts, &self.gravity, dt);
+        self.update_bodies(Some(dt));
+        self.track();
         self.times.integrate += forced.elapsed().as_secs_f64();
         if let Some(i) = kicked {
             return Err(DemError::Diverged { step: self.step, particle: self.parts.tag[i] as usize, quantity: "force" });
@@ -285,33 +398,64 @@ impl System {
         Ok(())
     }
 
+    /// Torques and forces on the bodies from the new forces; with `dt`, their second half kick.
+    fn update_bodies(&mut self, dt: Option<f64>) {
+        let h = dt.unwrap_or(0.0);
+        for c in &mut self.clumps {
+            c.kick(&mut self.parts, &self.slot, h);
+        }
+        if let Some(lid) = &mut self.lid {
+            let from_grains: f64 = self.wall_record[lid.wall].iter().map(|f| f[0].z + f[1].z).sum();
+            lid.kick(-from_grains + lid.mass * self.gravity.z, h);
+        }
+    }
+
+    /// Displacement from rest and velocity of wall `w` now.
+    pub(crate) fn wall_motion(&self, w: usize) -> (Vec3, Vec3) {
+        wall_motion(&self.walls[w], w, &self.drive_now, &self.lid)
+    }
+
     /// Forces and torques at the current positions and time; `shear_dt` is the time over
     /// which tangential histories are incremented (0 at set-up).
     fn compute_forces(&mut self, shear_dt: f64) {
-        let Self { parts, domain, table, walls, wall_shear, list, buffers, pool, friction, times, convention, drive_now, .. } = self;
+        let energy = self.trackers.energy.is_some();
+        let n = self.parts.len();
+        let Self {
+            parts, domain, table, walls, wall_shear, list, buffers, pool, friction, times, convention, drive_now, lid,
+            recorded, wall_record, wall_dissipated, ..
+        } = self;
         // Damping on the end-of-step velocity (granrust) or the half-step one (LAMMPS); at
         // set-up the velocities are already those of the current time.
         let implicit = if *convention == Convention::Granrust { 0.5 * shear_dt } else { 0.0 };
+        let arm = if *convention == Convention::Granrust { 0.5 } else { 0.0 };
         pool.install(|| {
             let start = Instant::now();
+            macro_rules! pairs {
+                ($t:ty) => {
+                    if energy {
+                        pair_forces::<$t, true>(parts, domain, table, list, buffers, arm, shear_dt, implicit)
+                    } else {
+                        pair_forces::<$t, false>(parts, domain, table, list, buffers, arm, shear_dt, implicit)
+                    }
+                };
+            }
             match (*friction, *convention) {
-                (false, Convention::Granrust) => {
-                    pair_forces::<NoFriction>(parts, domain, table, list, buffers, 0.5, shear_dt, implicit)
-                }
-                (false, Convention::LammpsLegacy) => {
-                    pair_forces::<NoFriction>(parts, domain, table, list, buffers, 0.0, shear_dt, implicit)
-                }
-                (true, Convention::Granrust) => {
-                    pair_forces::<MindlinHistory>(parts, domain, table, list, buffers, 0.5, shear_dt, implicit)
-                }
-                (true, Convention::LammpsLegacy) => {
-                    pair_forces::<MindlinProjected>(parts, domain, table, list, buffers, 0.0, shear_dt, implicit)
-                }
+                (false, _) => pairs!(NoFriction),
+                (true, Convention::Granrust) => pairs!(MindlinHistory),
+                (true, Convention::LammpsLegacy) => pairs!(MindlinProjected),
             }
             let paired = Instant::now();
             times.pairs += (paired - start).as_secs_f64();
-            for (wall, shear) in walls.iter().zip(wall_shear.iter_mut()) {
-                wall_forces(wall, drive_now, parts, shear, shear_dt, implicit);
+            for (w, wall) in walls.iter().enumerate() {
+                let motion = wall_motion(wall, w, drive_now, lid);
+                let record = if recorded[w] || energy {
+                    wall_record[w].resize(n, [Vec3::zeros(); 2]);
+                    wall_dissipated[w].resize(n, 0.0);
+                    Some(WallRecord { force: &mut wall_record[w], dissipated: &mut wall_dissipated[w] })
+                } else {
+                    None
+                };
+                wall_forces(wall, motion, parts, &mut wall_shear[w], record, shear_dt, implicit);
             }
             times.walls += paired.elapsed().as_secs_f64();
         });
@@ -338,6 +482,7 @@ impl System {
         list.restore(parts, &memory);
         self.list = list;
         self.reference = self.parts.position.clone();
+        self.slot = self.parts.slot_of_tag().into_iter().map(|i| i as u32).collect();
         self.builds += 1;
     }
 
@@ -359,7 +504,7 @@ impl System {
             }
         }
         for (w, wall) in self.walls.iter().enumerate() {
-            let offset = self.wall_offset(wall);
+            let offset = self.wall_motion(w).0;
             for i in 0..p.len() {
                 if let Some((_, delta)) = surface_contact(&wall.shape, &(p.position[i] - offset), p.radius[i]) {
                     let fraction = delta / p.radius[i];
@@ -378,10 +523,6 @@ impl System {
         Ok(())
     }
 
-    /// Current displacement of a wall from its rest position.
-    pub(crate) fn wall_offset(&self, wall: &Wall) -> Vec3 {
-        if wall.driven { self.drive_now.0 } else { Vec3::zeros() }
-    }
 
     /// Displacement and velocity of the drive now.
     pub fn drive_state(&self) -> (Vec3, Vec3) {
@@ -403,6 +544,57 @@ impl System {
             self.parts.omega[i] = omega[t];
         }
         Ok(())
+    }
+}
+
+/// Displacement and velocity of a wall: the lid's own, the drive's, or none.
+fn wall_motion(wall: &Wall, w: usize, drive: &(Vec3, Vec3), lid: &Option<Lid>) -> (Vec3, Vec3) {
+    match lid {
+        Some(l) if l.wall == w => (Vec3::new(0.0, 0.0, l.z - l.rest), Vec3::new(0.0, 0.0, l.vz)),
+        _ if wall.driven => *drive,
+        _ => (Vec3::zeros(), Vec3::zeros()),
+    }
+}
+
+fn build_clumps(cfg: &SystemConfig, parts: &mut Particles) -> Result<Vec<Clump>> {
+    let n = parts.len();
+    let mut clumps = Vec::with_capacity(cfg.clumps.len());
+    for (b, spec) in cfg.clumps.iter().enumerate() {
+        if spec.members.is_empty() {
+            return Err(DemError::InvalidParameter { name: format!("body[{b}].members"), value: 0.0, expected: "at least one member".into() });
+        }
+        for &t in &spec.members {
+            if t as usize >= n || parts.body[t as usize] != NO_BODY {
+                return Err(DemError::InvalidParameter {
+                    name: format!("body[{b}].members"),
+                    value: t as f64,
+                    expected: "indices of particles that belong to no other body".into(),
+                });
+            }
+            parts.body[t as usize] = b as u32;
+        }
+        let clump = Clump::new(spec, &cfg.position, &cfg.mass, &cfg.radius);
+        // Contacts see the body's mass, as LAMMPS does for rigid bodies.
+        for &t in &spec.members {
+            parts.mass[t as usize] = clump.mass;
+        }
+        clumps.push(clump);
+    }
+    Ok(clumps)
+}
+
+fn build_lid(cfg: &SystemConfig) -> Result<Option<Lid>> {
+    let Some((w, mass)) = cfg.lid else { return Ok(None) };
+    require_positive("lid.mass", mass)?;
+    match cfg.walls.get(w).map(|wall| &wall.shape) {
+        Some(Shape::Plane(p)) if p.normal.z < -0.999_999 && !cfg.walls[w].driven => {
+            Ok(Some(Lid { wall: w, rest: p.point.z, z: p.point.z, vz: 0.0, mass, force: 0.0 }))
+        }
+        _ => Err(DemError::InvalidParameter {
+            name: "lid.wall".into(),
+            value: w as f64,
+            expected: "the index of an undriven horizontal plane wall whose normal points down".into(),
+        }),
     }
 }
 

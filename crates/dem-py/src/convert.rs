@@ -7,6 +7,10 @@ use pyo3::types::{PyAnyMethods, PyDict};
 
 use dem_core::{Cone, ContactParams, Cylinder, Drive, LeverArm, Mesh, NoiseDrive, PairTable, Plane, Shape, Snapshot, Vec3, Wall};
 
+use dem_core::observe::trackers_impl::{CollectiveTracker, EnergyTracker};
+use dem_core::observe::Trackers;
+use dem_core::{ClumpSpec, Tracking};
+
 use crate::errors::scene_error;
 
 /// Rows of an (N, 3) array as vectors.
@@ -205,6 +209,16 @@ pub fn snapshot_to_dict<'py>(py: Python<'py>, s: &Snapshot) -> PyResult<Bound<'p
     let walls: Vec<_> = s.wall_shear.iter().map(|w| vectors_to_array(py, w)).collect();
     d.set_item("wall_shear", walls)?;
     d.set_item("drive_phasor", Array2::from_shape_vec((s.drive_phasor.len(), 2), s.drive_phasor.iter().flatten().copied().collect()).expect("shape").into_pyarray(py))?;
+    let clumps: Vec<f64> = s.clumps.iter().flatten().copied().collect();
+    d.set_item("clumps", Array2::from_shape_vec((s.clumps.len(), 3), clumps).expect("shape").into_pyarray(py))?;
+    d.set_item("lid", s.lid.map(|l| l.to_vec()))?;
+    d.set_item("collective", s.trackers.collective.map(|c| vec![c.axis[0], c.axis[1], c.theta_c, c.last_omega_c]))?;
+    d.set_item(
+        "energy",
+        s.trackers.energy.map(|e| {
+            vec![e.initial, e.drive_work, e.torque_work, e.dissipated, e.last_drive_power, e.last_torque_power]
+        }),
+    )?;
     d.set_item("step", s.step)?;
     d.set_item("builds", s.builds)?;
     Ok(d)
@@ -238,8 +252,55 @@ pub fn snapshot_from_dict(d: &Bound<'_, PyDict>) -> PyResult<Snapshot> {
             let a: PyReadonlyArray2<'_, f64> = field("drive_phasor")?.extract()?;
             a.as_array().rows().into_iter().map(|r| [r[0], r[1]]).collect()
         },
+        clumps: {
+            let a: PyReadonlyArray2<'_, f64> = field("clumps")?.extract()?;
+            a.as_array().rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect()
+        },
+        lid: field("lid")?.extract::<Option<[f64; 3]>>()?,
+        trackers: Trackers {
+            collective: field("collective")?.extract::<Option<[f64; 4]>>()?.map(|c| CollectiveTracker {
+                axis: [c[0], c[1]],
+                theta_c: c[2],
+                last_omega_c: c[3],
+            }),
+            energy: field("energy")?.extract::<Option<[f64; 6]>>()?.map(|e| EnergyTracker {
+                initial: e[0],
+                drive_work: e[1],
+                torque_work: e[2],
+                dissipated: e[3],
+                last_drive_power: e[4],
+                last_torque_power: e[5],
+            }),
+        },
         step: field("step")?.extract()?,
         builds: field("builds")?.extract()?,
     })
 }
 
+
+/// A clump from `{"members": int array, "centre": [x, y, z], "omega": float, "torque": float}`.
+pub fn clump_from_dict(index: usize, d: &Bound<'_, PyAny>) -> PyResult<ClumpSpec> {
+    let owner = format!("bodies[{index}]");
+    let d = d.cast::<PyDict>().map_err(|_| scene_error(&format!("{owner} must be a dict")))?;
+    let members: Vec<i64> = get(d, "members", &owner)?;
+    let members = members
+        .into_iter()
+        .map(|m| u32::try_from(m).map_err(|_| scene_error(&format!("{owner}.members has the invalid index {m}"))))
+        .collect::<PyResult<_>>()?;
+    let centre: [f64; 3] = get(d, "centre", &owner)?;
+    finite(&format!("{owner}.centre"), &centre)?;
+    Ok(ClumpSpec { members, centre: Vec3::from(centre), omega: get(d, "omega", &owner)?, applied_torque: get(d, "torque", &owner)? })
+}
+
+/// Tracking from `{"collective_axis": None | [x, y], "energy": bool, "walls": [int]}`.
+pub fn tracking_from_dict(d: &Bound<'_, PyAny>) -> PyResult<Tracking> {
+    if d.is_none() {
+        return Ok(Tracking::default());
+    }
+    let d = d.cast::<PyDict>().map_err(|_| scene_error("track must be a dict or None"))?;
+    Ok(Tracking {
+        collective_axis: get(d, "collective_axis", "track")?,
+        energy: get(d, "energy", "track")?,
+        walls: get(d, "walls", "track")?,
+    })
+}

@@ -3,6 +3,7 @@
 
 mod convert;
 mod errors;
+mod observe;
 
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -10,7 +11,7 @@ use pyo3::types::{PyDict, PyList};
 
 use dem_core::{Convention, Domain, RebuildPolicy, System, SystemConfig, Vec3};
 
-use convert::{drive_from_dict, pair_table, snapshot_from_dict, snapshot_to_dict, vec3_rows, vectors_to_array, wall_from_dict};
+use convert::{clump_from_dict, drive_from_dict, pair_table, tracking_from_dict, snapshot_from_dict, snapshot_to_dict, vec3_rows, vectors_to_array, wall_from_dict};
 use errors::to_py;
 
 /// Steps run between two checks for Ctrl-C.
@@ -25,7 +26,7 @@ struct PySystem {
 #[pymethods]
 impl PySystem {
     #[new]
-    #[pyo3(signature = (position, velocity, omega, radius, mass, species, pair_params, clip_attraction, walls, drive, gravity, lo, hi, periodic, dt, skin=None, threads=0, max_initial_overlap=dem_core::DEFAULT_MAX_INITIAL_OVERLAP, rebuild_every_step=false, start_time=0.0, lammps_legacy=false))]
+    #[pyo3(signature = (position, velocity, omega, radius, mass, species, pair_params, clip_attraction, walls, drive, bodies, lid, track, gravity, lo, hi, periodic, dt, skin=None, threads=0, max_initial_overlap=dem_core::DEFAULT_MAX_INITIAL_OVERLAP, rebuild_every_step=false, start_time=0.0, lammps_legacy=false))]
     fn new(
         position: PyReadonlyArray2<'_, f64>,
         velocity: PyReadonlyArray2<'_, f64>,
@@ -37,6 +38,9 @@ impl PySystem {
         clip_attraction: bool,
         walls: &Bound<'_, PyList>,
         drive: &Bound<'_, PyAny>,
+        bodies: &Bound<'_, PyList>,
+        lid: Option<(usize, f64)>,
+        track: &Bound<'_, PyAny>,
         gravity: [f64; 3],
         lo: [f64; 3],
         hi: [f64; 3],
@@ -68,6 +72,9 @@ impl PySystem {
             table: pair_table(&pair_params, clip_attraction)?,
             walls,
             drive: drive_from_dict(drive, dt, start_time)?,
+            clumps: bodies.iter().enumerate().map(|(b, d)| clump_from_dict(b, &d)).collect::<PyResult<_>>()?,
+            lid,
+            tracking: tracking_from_dict(track)?,
             gravity: Vec3::from(gravity),
             domain: Domain { lo: Vec3::from(lo), hi: Vec3::from(hi), periodic },
             dt,
@@ -193,6 +200,20 @@ impl PySystem {
     fn stage_times(&self) -> std::collections::HashMap<&'static str, f64> {
         let t = self.inner.stage_times();
         [("integrate", t.integrate), ("neighbour", t.neighbour), ("pairs", t.pairs), ("walls", t.walls)].into_iter().collect()
+    }
+
+    /// The observable `name` now, as a dict of floats and arrays (names of the HDF5 contract).
+    #[pyo3(signature = (name, axis=(0.0, 0.0), wall=None, tolerance=0.0, body=0))]
+    fn observe<'py>(
+        &self,
+        py: Python<'py>,
+        name: &str,
+        axis: (f64, f64),
+        wall: Option<usize>,
+        tolerance: f64,
+        body: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        observe::observe(py, &self.inner, name, [axis.0, axis.1], wall, tolerance, body)
     }
 
     /// Number of sphere-sphere contacts (overlap > 0).

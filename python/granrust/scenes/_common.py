@@ -58,3 +58,25 @@ def check_arrays(n: int, positions: Any, velocities: Any, omegas: Any) -> tuple:
             raise SceneError(f"{name} must have shape ({n}, 3), got {a.shape}")
         out.append(a)
     return tuple(out)
+
+
+#: Observables that must be tracked from the start of a run, and the System flag for each.
+TRACKED = {"collective_rotation": "track_collective", "energy_balance": "track_energy", "wall_force": "track_walls"}
+
+
+def tracking(track: Sequence[str], bottom: int | None, axis: tuple[float, float]) -> dict:
+    """System keyword arguments for the accumulating observables in ``track`` (the
+    ``wall_force`` of the bottom wall), about the vertical ``axis``."""
+    unknown = sorted(set(track) - set(TRACKED))
+    if unknown:
+        raise SceneError(f"track = {list(track)}: {unknown} cannot be tracked; expected some of {sorted(TRACKED)}")
+    kwargs: dict[str, Any] = {"axis": (float(axis[0]), float(axis[1]))}
+    if "collective_rotation" in track:
+        kwargs["track_collective"] = True
+    if "energy_balance" in track:
+        kwargs["track_energy"] = True
+    if "wall_force" in track:
+        if bottom is None:
+            raise SceneError("track = ['wall_force']: the scene has no bottom wall")
+        kwargs["track_walls"] = [bottom]
+    return kwargs

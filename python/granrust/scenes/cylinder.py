@@ -32,14 +32,14 @@ from typing import Any, Sequence
 import numpy as np
 
 from granrust.errors import SceneError
-from granrust.scenes._common import check_arrays, grain_radii, kernel_class, sphere_volume
+from granrust.scenes._common import check_arrays, grain_radii, kernel_class, sphere_volume, tracking
 from granrust.scenes.container import ConeCylinder
 from granrust.scenes.drive import initial_displacement, resolve_drive
 from granrust.scenes.parameters import GRAIN_RADIUS, TABLE_A1, TABLE_A3, ThesisParameters
 from granrust.scenes.pouring import FunnelColumn, PourResult, ke_threshold, pour, settle
 from granrust.scenes.scene import Scene
 from granrust.scenes.vane import DRIVE_TORQUE, VaneGeometry
-from granrust.system import Motion, System
+from granrust.system import Motion, System, rayleigh_time
 
 #: Mass of the lid, sec. 6.2 (kg).
 LID_MASS = 0.218
@@ -76,6 +76,7 @@ def vibrated_cylinder(
     max_pour_time: float = 3.0,
     headroom: float | None = None,
     convention: str = "granrust",
+    track: Sequence[str] = (),
 ) -> Scene:
     """The cone-based cylinder of sec. 2.2.1 on the shaker, ready to run (module docstring).
 
@@ -89,7 +90,10 @@ def vibrated_cylinder(
     by default). ``params`` defaults to table A.1, or table A.3 when the vane is driven
     or there is a lid (the set-up of chapter 6). ``positions`` (with optional
     ``velocities``/``omegas``) skips the pour. The container's walls come first in the
-    system's wall list: 0 cone (the bottom), 1 cylinder, 2 top plane if ``top``.
+    system's wall list: 0 cone (the bottom), 1 cylinder, 2 top plane if ``top``; the
+    lid's plane follows (``Scene.lid_wall``). ``track`` names the observables that
+    accumulate from the start ("collective_rotation", "energy_balance", "wall_force" of
+    the bottom), about the container's axis.
     """
     if vane is True:
         vane = "free"
@@ -138,6 +142,11 @@ def vibrated_cylinder(
     preparation: dict[str, Any] = {}
     vane_angle = 0.0
     lid_height = None
+    if positions is None and n_grains == 0:
+        positions = np.empty((0, 3))
+    if n_grains == 0 and dt is None:
+        # no grain to take the Rayleigh time from: that of the thesis grain
+        dt = 0.2 * rayleigh_time(GRAIN_RADIUS, params.density, params.young, params.poisson)
     if positions is None:
         volume = sphere_volume(radii)
         column = FunnelColumn(radius=container.radius, slope=container.slope, z_top=container.cone_height,
@@ -164,14 +173,12 @@ def vibrated_cylinder(
         preparation["pour"] = result.as_dict()
         if geometry is not None:
             vane_angle = float(poured.observe("vane")["theta"]) % (2 * math.pi)
-        if lid_mass is not None:
-            positions, velocities, omegas, lid_height, lid_info = _settle_lid(
-                positions, velocities, omegas, radii, container, params, lid_mass, dt, material, threads,
-                max_pour_time, convention, [make_vane("free", vane_angle)] if geometry is not None else [],
-                tangential_walls)
-            preparation["lid"] = lid_info
-    elif lid_mass is not None:
-        lid_height = float(np.max(positions[:, 2] + radii, initial=container.cone_height))
+    if lid_mass is not None:
+        positions, velocities, omegas, lid_height, lid_info = _settle_lid(
+            positions, velocities, omegas, radii, container, params, lid_mass, dt, material, threads,
+            max_pour_time, convention, [make_vane("free", vane_angle)] if geometry is not None else [],
+            tangential_walls)
+        preparation["lid"] = lid_info
 
     # the drive's displacement at t = 0 (zero for the sine drive) moves the container
     shift = initial_displacement(motion)
@@ -180,7 +187,7 @@ def vibrated_cylinder(
     bodies = [make_vane(vane, vane_angle)] if geometry is not None else []
     walls = container.walls(params.wall, tangential=tangential_walls, motion=motion, top=top)
     grains_top = float(np.max(positions[:, 2] + radii, initial=0.0))
-    kwargs: dict[str, Any] = {"convention": convention}
+    kwargs: dict[str, Any] = {"convention": convention, **tracking(track, 0, container.axis)}
     if bodies:
         kwargs["bodies"] = bodies
     lid_body = None
@@ -196,7 +203,7 @@ def vibrated_cylinder(
                     **kwargs)
     resolved["dt"] = system.resolved_dt
     resolved["dt_source"] = "0.2 t_ray (eq. 2.6), as tables A.1-A.3" if dt is None else "given"
-    if dt is None:
+    if getattr(system, "rayleigh_time", None) is not None:
         resolved["t_ray"] = system.rayleigh_time
     observables = ["kinetic_energy", "center_of_mass", "angular_momentum", "collective_rotation",
                    "coordination", "wall_force", "energy_balance"]
@@ -206,7 +213,8 @@ def vibrated_cylinder(
         observables.insert(0, "lid")
     return Scene(name="vibrated_cylinder", system=system, walls=tuple(walls), axis=container.axis,
                  bottom_wall=0, drive=motion, resolved=resolved, observables=tuple(observables),
-                 bodies=tuple(bodies), lid=lid_body, preparation=preparation)
+                 bodies=tuple(bodies), lid=lid_body, lid_wall=len(walls) if lid_body is not None else None,
+                 preparation=preparation)
 
 
 def _domain(container: ConeCylinder, z_hi: float) -> tuple[tuple[float, float, float], tuple[float, float, float]]:

@@ -24,7 +24,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from granrust.errors import SceneError
-from granrust.scenes._common import check_arrays, grain_radii, kernel_class, sphere_volume
+from granrust.scenes._common import check_arrays, grain_radii, kernel_class, sphere_volume, tracking
 from granrust.scenes.drive import initial_displacement, resolve_drive
 from granrust.scenes.hexagonal import LAYOUTS, hexagonal_layer
 from granrust.scenes.packing import gaussian_velocities
@@ -79,6 +79,7 @@ def quasi2d_layer(
     threads: int = 0,
     max_pour_time: float = 2.0,
     convention: str = "granrust",
+    track: Sequence[str] = (),
 ) -> Scene:
     """A vertical quasi-2D layer on a vibrating plate (module docstring; fig. 5.1 a-g).
 
@@ -86,7 +87,8 @@ def quasi2d_layer(
     vertical walls at y = 0 and y = 2 R_max (no tangential interaction), then, with
     ``periodic_x=False``, the hard walls at x = -L/2 and +L/2 (tangential on, the
     grain-boundary parameters). ``width`` defaults to 2 R per_row (36 mm) for the
-    crystal and 32 mm for ``packing="random"``.
+    crystal and 32 mm for ``packing="random"``. ``track``: accumulating observables, as
+    in :func:`~granrust.scenes.vibrated_cylinder` (the axis is the layer's centre line).
     """
     if packing not in (*LAYOUTS, "random"):
         raise SceneError(f"packing = {packing!r}: expected 'random' or one of {LAYOUTS} (fig. 5.1)")
@@ -133,7 +135,7 @@ def quasi2d_layer(
         volume = sphere_volume(grain_r)
         z_top = volume / (0.15 * width * gap) + 2 * r_max
         region = BoxColumn(lo=(-0.5 * width, 0.0, 0.0), hi=(0.5 * width, gap, z_top),
-                           shrink=(not periodic_x, True, True), gap=0.02 * r_max)
+                           shrink=(not periodic_x, True, True), gap=(0.02 * r_max, 0.0, 0.02 * r_max))
         domain = ((-0.5 * width, -gap, -gap), (0.5 * width, 2 * gap, z_top + 2 * r_max))
         result, _ = pour(grain_r, region, walls_for(None, False), seed=seed, contacts=params.grain,
                          densities=params.density, domain=domain, periodic=periodic, dt=dt, material=material,
@@ -161,7 +163,7 @@ def quasi2d_layer(
     system = System(positions, grain_r, contacts=params.grain, velocities=velocities, omegas=omegas,
                     densities=params.density, walls=walls, dt=dt, material=material, threads=threads,
                     domain=((-0.5 * width, -gap, -gap), (0.5 * width, 2 * gap, height + gap)), periodic=periodic,
-                    convention=convention, max_initial_overlap=0.02)
+                    convention=convention, max_initial_overlap=0.02, **tracking(track, 0, (0.0, 0.5 * gap)))
     resolved["dt"] = system.resolved_dt
     resolved["n_grains"] = system.n
     return Scene(name="quasi2d_layer", system=system, walls=tuple(walls), axis=(0.0, 0.5 * gap), bottom_wall=0,
@@ -192,12 +194,14 @@ def periodic_box(
     max_pour_time: float = 3.0,
     headroom: float = 0.05,
     convention: str = "granrust",
+    track: Sequence[str] = (),
 ) -> Scene:
     """The 3D box periodic in x and y on a vibrating plate (module docstring; fig. 5.1h).
 
     Walls: 0 the bottom plate (driven), 1 the static top wall at ``top`` if given. ``lid``
     (True for 218 g, or a mass in kg) puts a lid on the settled packing, settled again
-    before the drive starts. The box spans ``[-Lx/2, Lx/2) x [-Ly/2, Ly/2)``.
+    before the drive starts. The box spans ``[-Lx/2, Lx/2) x [-Ly/2, Ly/2)``. ``track``:
+    accumulating observables, as in :func:`~granrust.scenes.vibrated_cylinder`.
     """
     from granrust.scenes.cylinder import LID_MASS
 
@@ -220,7 +224,7 @@ def periodic_box(
     preparation: dict[str, Any] = {}
     if positions is None:
         z_top = sphere_volume(radii) / (INSERTION_FRACTION * lx * ly) + 2 * r_max
-        region = BoxColumn(lo=(*lo_xy, 0.0), hi=(*hi_xy, z_top), shrink=(False, False, True), gap=0.02 * r_max)
+        region = BoxColumn(lo=(*lo_xy, 0.0), hi=(*hi_xy, z_top), shrink=(False, False, True), gap=(0.0, 0.0, 0.02 * r_max))
         domain = ((*lo_xy, -2 * r_max), (*hi_xy, z_top + 2 * r_max))
         result, _ = pour(radii, region, [bottom(None)], seed=seed, contacts=params.grain, densities=params.density,
                          domain=domain, periodic=periodic, dt=dt, material=material, threads=threads,
@@ -259,11 +263,11 @@ def periodic_box(
     system = System(positions, radii, contacts=params.grain, velocities=velocities, omegas=omegas,
                     densities=params.density, walls=walls, dt=dt, material=material, threads=threads,
                     domain=((*lo_xy, -2 * r_max), (*hi_xy, z_hi)), periodic=periodic, convention=convention,
-                    **kwargs)
+                    **kwargs, **tracking(track, 0, (0.0, 0.0)))
     resolved["dt"] = system.resolved_dt
     observables = ["center_of_mass", "kinetic_energy", "coordination", "wall_force", "energy_balance"]
     if lid_body is not None:
         observables.insert(0, "lid")
     return Scene(name="periodic_box", system=system, walls=tuple(walls), axis=(0.0, 0.0), bottom_wall=0,
                  drive=motion, resolved=resolved, observables=tuple(observables), lid=lid_body,
-                 preparation=preparation)
+                 lid_wall=len(walls) if lid_body is not None else None, preparation=preparation)

@@ -79,16 +79,16 @@ class FunnelColumn:
 
 @dataclass(frozen=True)
 class BoxColumn:
-    """An axis-aligned box of sample points ``[lo, hi]`` (already shrunk by the grain's
-    radius along non-periodic axes by the caller through ``shrink``)."""
+    """An axis-aligned box ``[lo, hi]``: sample centres keep the grain's radius plus
+    ``gap`` from the faces along the axes marked in ``shrink`` (not along periodic ones)."""
 
     lo: tuple[float, float, float]
     hi: tuple[float, float, float]
     shrink: tuple[bool, bool, bool] = (True, True, True)
-    gap: float = 0.0
+    gap: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def _bounds(self, radius: float) -> tuple[np.ndarray, np.ndarray]:
-        inset = np.where(self.shrink, radius + self.gap, 0.0)
+        inset = np.where(self.shrink, radius + np.asarray(self.gap), 0.0)
         return np.asarray(self.lo) + inset, np.asarray(self.hi) - inset
 
     def sample(self, rng: np.random.Generator, radius: float, size: int) -> np.ndarray:
@@ -236,7 +236,8 @@ def pour(radii: np.ndarray, region: InsertionRegion, walls: Sequence[Wall], *, s
     if threshold is None:
         threshold = ke_threshold(system.mass, radii)
     # the grains must at least fall through the column before the energy can be small
-    fall = math.sqrt(2 * max(float(np.ptp(start[:, 2], initial=0.0)), 0.0) / STANDARD_GRAVITY)
+    drop = float(np.max(start[:, 2], initial=0.0) - np.min(start[:, 2], initial=0.0))
+    fall = math.sqrt(2 * drop / STANDARD_GRAVITY)
     t0 = _time.perf_counter()
     settled, ke = settle(system, threshold=threshold, max_time=max_time, min_time=fall, progress=progress)
     result = PourResult(positions=system.position, velocities=system.velocity, omegas=system.omega,

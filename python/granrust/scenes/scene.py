@@ -16,7 +16,8 @@ class Scene:
     in the system's order, ``bottom_wall`` the index in it of the wall that carries the
     packing (for the ``wall_force`` observable; ``None`` if there is none), ``axis`` the
     vertical axis ``(x, y)`` of the container (for ``collective_rotation`` and
-    ``angular_momentum``). ``resolved`` holds every parameter actually used, SI, with
+    ``angular_momentum``); ``lid_wall`` the index of the lid's plane among the system's
+    walls (the kernel appends it after ``walls``). ``resolved`` holds every parameter actually used, SI, with
     ``source`` notes citing the thesis (e.g. "table A.1"); it is plain data (numbers,
     strings, lists, dicts) so that it can be written to a run file. ``observables`` names
     the observables that make sense for the scene. ``preparation`` holds what the filling
@@ -33,6 +34,7 @@ class Scene:
     observables: tuple[str, ...] = ()
     bodies: tuple[Any, ...] = ()
     lid: Any = None
+    lid_wall: int | None = None
     preparation: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:

@@ -31,12 +31,14 @@ pub struct Kinematics {
     pub omega_j: Vec3,
 }
 
-/// Force on i and torques on i and j. The force on j is `-force`.
+/// Force on i and torques on i and j (the force on j is `-force`), and, when the energy
+/// balance is tracked, the energy the contact dissipated during the step.
 #[derive(Debug, Clone, Copy)]
 pub struct ContactOutput {
     pub force: Vec3,
     pub torque_i: Vec3,
     pub torque_j: Vec3,
+    pub dissipated: f64,
 }
 
 /// Hertz–Mindlin force, thesis eq. 2.4 in the LAMMPS `gran/hertz/history` convention:
@@ -50,7 +52,7 @@ pub struct ContactOutput {
 /// exactly for the contact: `F_n = sqrt(Reff delta)(kn delta - meff gamma_n v_n) /
 /// (1 + gamma_n sqrt(Reff delta) dt/2)`; `implicit_dt = 0` gives the explicit form.
 #[inline(always)]
-pub fn hertz_mindlin<T: Tangential>(
+pub fn hertz_mindlin<T: Tangential, const ENERGY: bool>(
     p: &ContactParams,
     g: &ContactGeometry,
     k: &Kinematics,
@@ -64,7 +66,13 @@ pub fn hertz_mindlin<T: Tangential>(
     let poly = (g.reff * g.delta).sqrt();
     let explicit = poly * (p.kn * g.delta - g.meff * p.gamma_n * vn);
     let normal_force = (explicit / (1.0 + p.gamma_n * poly * implicit_dt)).max(p.normal_floor());
-    let mut out = ContactOutput { force: n * normal_force, torque_i: Vec3::zeros(), torque_j: Vec3::zeros() };
+    let mut out = ContactOutput { force: n * normal_force, torque_i: Vec3::zeros(), torque_j: Vec3::zeros(), dissipated: 0.0 };
+    if ENERGY {
+        // Power of the non-elastic part of the normal force on the velocity it acts on.
+        let damping = normal_force - poly * p.kn * g.delta;
+        let v_end = vn + implicit_dt * normal_force / g.meff;
+        out.dissipated = -damping * v_end * dt;
+    }
     if T::ACTIVE {
         // Velocity of the contact point of i relative to that of j.
         let spin = k.omega_i * g.arm_i + k.omega_j * g.arm_j;
@@ -72,6 +80,12 @@ pub fn hertz_mindlin<T: Tangential>(
         let vt = vc - n * vc.dot(&n);
         let ft = T::force(p, shear, &n, &vt, poly, g.meff, normal_force, dt);
         out.force += ft;
+        if ENERGY {
+            // All the work of the tangential force counts as dissipated: the Mindlin spring
+            // on the accumulated shear has no potential (its stiffness follows the overlap),
+            // so what it holds is returned, if at all, as negative dissipation.
+            out.dissipated += -ft.dot(&vt) * dt;
+        }
         // r x F with r = -arm_i n for i, and +arm_j n with force -ft for j.
         let nxf = n.cross(&ft);
         out.torque_i = -nxf * g.arm_i;
@@ -105,7 +119,7 @@ mod tests {
     fn static_normal_force_is_hertz() {
         let k = Kinematics { v_i: Vec3::zeros(), omega_i: Vec3::zeros(), v_j: Vec3::zeros(), omega_j: Vec3::zeros() };
         let delta = 1e-5;
-        let out = hertz_mindlin::<NoFriction>(&steel(), &geometry(delta), &k, &mut Vec3::zeros(), 1e-5, 0.0);
+        let out = hertz_mindlin::<NoFriction, false>(&steel(), &geometry(delta), &k, &mut Vec3::zeros(), 1e-5, 0.0);
         let expected = 153e6 * (1e-3f64).sqrt() * delta.powf(1.5);
         assert!((out.force.x - expected).abs() < 1e-12 * expected);
     }
@@ -114,7 +128,7 @@ mod tests {
     fn approaching_grains_feel_extra_repulsion() {
         let k = Kinematics { v_i: Vec3::new(-1.0, 0.0, 0.0), omega_i: Vec3::zeros(), v_j: Vec3::zeros(), omega_j: Vec3::zeros() };
         let g = geometry(1e-5);
-        let out = hertz_mindlin::<NoFriction>(&steel(), &g, &k, &mut Vec3::zeros(), 1e-5, 0.0);
+        let out = hertz_mindlin::<NoFriction, false>(&steel(), &g, &k, &mut Vec3::zeros(), 1e-5, 0.0);
         let poly = (g.reff * g.delta).sqrt();
         let expected = poly * (153e6 * 1e-5 + g.meff * 3.1e4);
         assert!((out.force.x - expected).abs() < 1e-12 * expected);
@@ -127,7 +141,7 @@ mod tests {
         let delta = 2e-5;
         let g = geometry(delta);
         let mut s = Vec3::zeros();
-        let out = hertz_mindlin::<MindlinHistory>(&steel(), &g, &k, &mut s, 1e-5, 0.0);
+        let out = hertz_mindlin::<MindlinHistory, false>(&steel(), &g, &k, &mut s, 1e-5, 0.0);
         let dist = 4e-3 - delta;
         let r_ij = g.normal * dist;
         let total = r_ij.cross(&out.force) + out.torque_i + out.torque_j;

@@ -21,6 +21,7 @@ pub struct PairContact {
     pub j: u32,
     pub force: Vec3,
     pub torque: [Vec3; 2],
+    pub dissipated: f64,
 }
 
 /// Scratch of the pair pass: the touching pairs of each chunk, reused between steps.
@@ -34,13 +35,18 @@ impl PairBuffers {
     pub fn contacts(&self) -> impl Iterator<Item = &PairContact> {
         self.chunks.iter().flatten()
     }
+
+    /// Energy dissipated by the pairs in the last pass (zero unless it was tracked).
+    pub fn dissipated(&self) -> f64 {
+        self.contacts().map(|c| c.dissipated).sum()
+    }
 }
 
 /// Contact forces of all pairs in `list` into `parts.force`/`parts.torque` (overwritten).
 /// `arm_factor` places the contact point at `R - arm_factor delta` (0.5: the middle of
 /// the overlap; 0: LAMMPS' legacy surface rule). `dt` is the shear increment time (zero during set-up, as LAMMPS does, so that a first
 /// evaluation leaves the history alone); `implicit_dt` see [`hertz_mindlin`].
-pub fn pair_forces<T: Tangential>(
+pub fn pair_forces<T: Tangential, const ENERGY: bool>(
     parts: &mut Particles,
     domain: &Domain,
     table: &PairTable,
@@ -59,7 +65,7 @@ pub fn pair_forces<T: Tangential>(
         .for_each(|((pairs, shears), out)| {
             out.clear();
             for (pair, shear) in pairs.iter().zip(shears.iter_mut()) {
-                if let Some(c) = evaluate::<T>(p, domain, table, pair, shear, arm_factor, dt, implicit_dt) {
+                if let Some(c) = evaluate::<T, ENERGY>(p, domain, table, pair, shear, arm_factor, dt, implicit_dt) {
                     out.push(c);
                 }
             }
@@ -68,7 +74,7 @@ pub fn pair_forces<T: Tangential>(
 }
 
 #[inline(always)]
-fn evaluate<T: Tangential>(
+fn evaluate<T: Tangential, const ENERGY: bool>(
     p: &Particles,
     domain: &Domain,
     table: &PairTable,
@@ -103,8 +109,8 @@ fn evaluate<T: Tangential>(
     };
     let kin = Kinematics { v_i: p.velocity[i], omega_i: p.omega[i], v_j: p.velocity[j], omega_j: p.omega[j] };
     let params = table.get(p.species[i] as usize, p.species[j] as usize);
-    let out = hertz_mindlin::<T>(params, &geometry, &kin, shear, dt, implicit_dt);
-    Some(PairContact { i: pair[0], j: pair[1], force: out.force, torque: [out.torque_i, out.torque_j] })
+    let out = hertz_mindlin::<T, ENERGY>(params, &geometry, &kin, shear, dt, implicit_dt);
+    Some(PairContact { i: pair[0], j: pair[1], force: out.force, torque: [out.torque_i, out.torque_j], dissipated: out.dissipated })
 }
 
 /// Add the contacts to the particles in pair order.

@@ -18,11 +18,11 @@ pub struct ElasticEnergy {
 }
 
 impl System {
-    /// Kinetic energy of translation and rotation, summed in internal order.
+    /// Kinetic energy of translation and rotation of the free grains, summed in internal order.
     pub fn kinetic_energy(&self) -> KineticEnergy {
         let p = &self.parts;
         let mut e = KineticEnergy { translational: 0.0, rotational: 0.0 };
-        for i in 0..p.len() {
+        for i in (0..p.len()).filter(|&i| p.body[i] == crate::state::NO_BODY) {
             e.translational += 0.5 * p.mass[i] * p.velocity[i].norm_squared();
             e.rotational += 0.5 * p.inertia(i) * p.omega[i].norm_squared();
         }
@@ -32,7 +32,10 @@ impl System {
     /// Gravitational potential energy `-sum m g . x` of the unwrapped positions.
     pub fn potential_energy(&self) -> f64 {
         let p = &self.parts;
-        (0..p.len()).map(|i| -p.mass[i] * self.gravity.dot(&self.domain.unwrap(&p.position[i], &p.image[i]))).sum()
+        (0..p.len())
+            .filter(|&i| p.body[i] == crate::state::NO_BODY)
+            .map(|i| -p.mass[i] * self.gravity.dot(&self.domain.unwrap(&p.position[i], &p.image[i])))
+            .sum()
     }
 
     /// Elastic energy of all current contacts, sphere pairs and walls.
@@ -50,8 +53,8 @@ impl System {
                 e.tangential += t;
             }
         }
-        for (wall, shear) in self.walls.iter().zip(&self.wall_shear) {
-            let offset = self.wall_offset(wall);
+        for (w, (wall, shear)) in self.walls.iter().zip(&self.wall_shear).enumerate() {
+            let offset = self.wall_motion(w).0;
             for i in 0..p.len() {
                 if let Some((_, delta)) = surface_contact(&wall.shape, &(p.position[i] - offset), p.radius[i]) {
                     let s = if wall.has_friction() { shear[i] } else { Vec3::zeros() };

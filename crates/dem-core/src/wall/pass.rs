@@ -9,18 +9,35 @@ use crate::state::{Particles, Vec3};
 
 const MIN_LEN: usize = 512;
 
+/// Where a wall pass writes what the wall does to each grain, when asked to.
+pub struct WallRecord<'a> {
+    /// Normal and tangential force of the wall on each grain (internal slots).
+    pub force: &'a mut [[Vec3; 2]],
+    /// Energy dissipated per grain contact during the step.
+    pub dissipated: &'a mut [f64],
+}
+
 /// Add the forces and torques of `wall` to every particle it touches, updating the
 /// per-particle shear histories of this wall (`shear[i]` for internal slot `i`).
-/// `drive` is the container's displacement and velocity now (used if the wall is driven).
-pub fn wall_forces(wall: &Wall, drive: &(Vec3, Vec3), parts: &mut Particles, shear: &mut [Vec3], dt: f64, implicit_dt: f64) {
-    let motion = if wall.driven { *drive } else { (Vec3::zeros(), Vec3::zeros()) };
+/// `motion` is the wall's displacement from rest and velocity now. With `record`, the
+/// force on each grain and the dissipated energy are written there.
+pub fn wall_forces(
+    wall: &Wall,
+    motion: (Vec3, Vec3),
+    parts: &mut Particles,
+    shear: &mut [Vec3],
+    record: Option<WallRecord<'_>>,
+    dt: f64,
+    implicit_dt: f64,
+) {
     let friction = wall.has_friction();
     macro_rules! dispatch {
         ($s:expr) => {
-            if friction {
-                pass::<_, MindlinHistory>(wall, $s, motion, parts, shear, dt, implicit_dt)
-            } else {
-                pass::<_, NoFriction>(wall, $s, motion, parts, shear, dt, implicit_dt)
+            match (friction, record) {
+                (true, None) => pass::<_, MindlinHistory>(wall, $s, motion, parts, shear, dt, implicit_dt),
+                (false, None) => pass::<_, NoFriction>(wall, $s, motion, parts, shear, dt, implicit_dt),
+                (true, Some(r)) => pass_recorded::<_, MindlinHistory>(wall, $s, motion, parts, shear, r, dt, implicit_dt),
+                (false, Some(r)) => pass_recorded::<_, NoFriction>(wall, $s, motion, parts, shear, r, dt, implicit_dt),
             }
         };
     }
@@ -61,10 +78,56 @@ fn pass<S: Surface, T: Tangential>(
             };
             let geometry = ContactGeometry { normal, delta, reff: r, meff: mass[i], arm_i: r - arm_factor * delta, arm_j: 0.0 };
             let kin = Kinematics { v_i: velocity[i], omega_i: omega[i], v_j: wall_velocity, omega_j: Vec3::zeros() };
-            let out = hertz_mindlin::<T>(&params, &geometry, &kin, s, dt, implicit_dt);
+            let out = hertz_mindlin::<T, false>(&params, &geometry, &kin, s, dt, implicit_dt);
             *f += out.force;
             if T::ACTIVE {
                 *tq += out.torque_i;
             }
+        });
+}
+
+/// The same pass, also writing each grain's normal and tangential force and the energy its
+/// contact dissipated (for the lid, the wall_force observable and the energy balance).
+fn pass_recorded<S: Surface, T: Tangential>(
+    wall: &Wall,
+    surface: &S,
+    (offset, wall_velocity): (Vec3, Vec3),
+    parts: &mut Particles,
+    shear: &mut [Vec3],
+    record: WallRecord<'_>,
+    dt: f64,
+    implicit_dt: f64,
+) {
+    let arm_factor = wall.arm.overlap_factor();
+    let params = wall.params;
+    let Particles { position, velocity, omega, radius, mass, force, torque, .. } = parts;
+    let (position, velocity, omega, radius, mass) = (&*position, &*velocity, &*omega, &*radius, &*mass);
+    force
+        .par_iter_mut()
+        .zip(torque.par_iter_mut())
+        .zip(shear.par_iter_mut())
+        .zip(record.force.par_iter_mut().zip(record.dissipated.par_iter_mut()))
+        .enumerate()
+        .with_min_len(MIN_LEN)
+        .for_each(|(i, (((f, tq), s), (rec, diss)))| {
+            let r = radius[i];
+            let Some((normal, delta)) = surface.contact(&(position[i] - offset), r) else {
+                if T::ACTIVE {
+                    *s = Vec3::zeros();
+                }
+                *rec = [Vec3::zeros(); 2];
+                *diss = 0.0;
+                return;
+            };
+            let geometry = ContactGeometry { normal, delta, reff: r, meff: mass[i], arm_i: r - arm_factor * delta, arm_j: 0.0 };
+            let kin = Kinematics { v_i: velocity[i], omega_i: omega[i], v_j: wall_velocity, omega_j: Vec3::zeros() };
+            let out = hertz_mindlin::<T, true>(&params, &geometry, &kin, s, dt, implicit_dt);
+            *f += out.force;
+            if T::ACTIVE {
+                *tq += out.torque_i;
+            }
+            let fn_part = normal * out.force.dot(&normal);
+            *rec = [fn_part, out.force - fn_part];
+            *diss = out.dissipated;
         });
 }

@@ -1,0 +1,77 @@
+"""The vane of sec. 2.2.1 in the container (issue 3).
+
+- In the empty, vibrating container it stays at rest (it is fixed in the lab frame and
+  touches nothing).
+- Its inertia, measured dynamically from the spin-up under a constant torque
+  (omega = T t / I), equals the geometric value 351.9 g mm^2 and the real vane's 353 g mm^2
+  within 0.5 %.
+- A grain striking one blade off-axis spins the vane in the sense of the grain's angular
+  momentum about the axis, and the axial angular momentum of grain + vane is conserved
+  through the collision (the axle, gravity and the container exert no torque about it).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from granrust.scenes import VaneGeometry, vibrated_cylinder
+
+R = 2e-3
+GEOMETRY = VaneGeometry()
+
+
+def test_vane_in_empty_vibrating_container_stays_at_rest():
+    scene = vibrated_cylinder(0, gamma=39.8, freq=200.0, vane="free")
+    s = scene.system
+    for _ in range(10):
+        s.run(200)
+        v = s.observe("vane")
+        assert v["theta"] == 0.0 and v["omega"] == 0.0
+    assert scene.resolved["vane"]["centre"][2] == pytest.approx(GEOMETRY.centre_height(scene.resolved["container"]["slope_rad"], 3e-3))
+
+
+def test_vane_inertia_from_its_spin_up_under_a_constant_torque():
+    torque = 6e-3
+    scene = vibrated_cylinder(0, drive="static", vane="torque", torque=torque)
+    s = scene.system
+    s.run(1000)
+    v = s.observe("vane")
+    inertia = torque * s.time / v["omega"]
+    assert inertia == pytest.approx(GEOMETRY.inertia, rel=1e-9)
+    assert inertia == pytest.approx(353e-9, rel=0.005)
+    # theta = T t^2 / (2 I) (velocity Verlet is exact for a constant acceleration)
+    assert v["theta"] == pytest.approx(0.5 * torque * s.time**2 / GEOMETRY.inertia, rel=1e-9)
+    assert scene.resolved["vane"]["torque"] == torque
+
+
+def axial_momentum(s, inertia: float) -> float:
+    p, v, w, m, r = s.position, s.velocity, s.omega, s.mass, s.radius
+    grain = float(np.sum(m * (p[:, 0] * v[:, 1] - p[:, 1] * v[:, 0]) + 0.4 * m * r**2 * w[:, 2]))
+    return grain + inertia * s.observe("vane")["omega"]
+
+
+@pytest.mark.parametrize("side", [+1.0, -1.0])
+def test_grain_striking_a_blade_off_axis_spins_the_vane_with_its_angular_momentum(side):
+    # probe scene to get the vane's height, then a grain 10 mm off the axis along the blade,
+    # moving at 1 m/s towards the blade's face
+    z = GEOMETRY.centre_height(vibrated_cylinder(0, vane="free", drive="static").resolved["container"]["slope_rad"], 3e-3)
+    x, y0, speed = 10e-3 * side, 12e-3, 1.0
+    scene = vibrated_cylinder(1, drive="static", vane="free", positions=[[x, y0, z]],
+                              velocities=[[0.0, -speed, 0.0]], tangential_walls=False)
+    s = scene.system
+    m = s.mass[0]
+    l0 = m * x * (-speed)
+    assert axial_momentum(s, GEOMETRY.inertia) == pytest.approx(l0, rel=1e-15)
+    history = []
+    for _ in range(150):
+        s.run(10)
+        history.append((s.observe("vane")["omega"], axial_momentum(s, GEOMETRY.inertia), s.position[0, 1]))
+    omega, total, y = np.array(history).T
+    assert np.any(y < 3e-3 + R)                     # the grain reached the blade
+    assert omega[-1] * l0 > 0                        # spun in the sense of the grain's L_z
+    assert abs(omega[-1]) > 1e-3 * abs(l0) / GEOMETRY.inertia
+    assert np.max(np.abs(total - l0)) <= 1e-9 * abs(l0)
+    # and the vane turns steadily afterwards (free rotation, no friction on the axle)
+    assert omega[-1] == pytest.approx(omega[-30], rel=1e-9)
