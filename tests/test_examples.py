@@ -14,8 +14,10 @@ from granrust.errors import SceneError
 
 EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "examples").glob("*.toml"))
 SHORT_STEPS = 400
-#: CI runs pour at most this many grains (the builders' pour dominates the cost otherwise).
+#: CI runs pour at most this many grains (the builders' pour dominates the cost otherwise);
+#: the lid must rest on a bed that covers the vane, which takes about 1300 grains.
 CI_GRAINS = 400
+CI_GRAINS_FOR = {"lid_torque": 1300}
 THESIS_SETUPS = {"vane", "cylinder", "cylinder_conserving", "lid_torque", "quasi2d_pour", "quasi2d_hex", "periodic_box"}
 
 
@@ -34,8 +36,9 @@ def test_example_parses(path: Path):
 def test_example_runs_briefly(path: Path, tmp_path: Path):
     full = scenefile.load(path)
     overrides = {"simulation.duration": SHORT_STEPS * full.dt}
-    if (full.resolved["grains"]["count"] or 0) > CI_GRAINS:
-        overrides["grains.count"] = CI_GRAINS
+    cap = CI_GRAINS_FOR.get(path.stem, CI_GRAINS)
+    if (full.resolved["grains"]["count"] or 0) > cap:
+        overrides["grains.count"] = cap
     scene = scenefile.load(path, overrides=overrides)
     try:
         result = driver.execute(scene, tmp_path / "run.h5", quiet=True, threads=1)

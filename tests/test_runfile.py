@@ -175,7 +175,7 @@ def _kernel_has(*names: str) -> bool:
     return all(hasattr(System, n) for n in names)
 
 
-@pytest.mark.skipif(not _kernel_has("observe", "track"), reason="energy_balance needs System.observe/track (kernel, pending)")
+@pytest.mark.skipif(not _kernel_has("observe"), reason="energy_balance needs System.observe (kernel)")
 def test_energy_balance_residual_is_small_and_grows_with_dt(tmp_path):
     """A vibrated dense bed: the residual of the energy balance (drive work - dissipated -
     change of kinetic + potential + elastic energy) stays below 1e-3 of the energy that

@@ -12,19 +12,22 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from granrust.scenes import LID_MASS, periodic_box, vibrated_cylinder
+from test_scenes_common import poured_cylinder
+
+from granrust.scenes import LID_MASS, TABLE_A1, periodic_box, vibrated_cylinder
 from granrust.system import STANDARD_GRAVITY as G
 
 
-def mean_bottom_force(scene, steps: int = 2000, every: int = 100) -> tuple[float, float, float]:
-    """Time-averaged vertical force of the grains on the bottom wall, and the lid's
-    height at the start and end of the window."""
+def mean_bottom_force(scene, steps: int = 2000, every: int = 100, wall: int | None = None) -> tuple[float, float, float]:
+    """Time-averaged vertical force of the grains on the bottom wall (or ``wall``), and the
+    lid's height at the start and end of the window."""
     s = scene.system
+    wall = scene.bottom_wall if wall is None else wall
     z0 = s.observe("lid")["z"]
     forces = []
     for _ in range(steps // every):
         s.run(every)
-        f = s.observe("wall_force", wall=scene.bottom_wall)
+        f = s.observe("wall_force", wall=wall)
         forces.append(f["normal"][2] + f["tangential"][2])
     return float(np.mean(forces)), z0, s.observe("lid")["z"]
 
@@ -46,20 +49,23 @@ def test_bottom_of_a_periodic_box_carries_grains_and_lid():
     assert hertz == pytest.approx(weight, rel=0.02)
 
 
-@pytest.fixture(scope="module")
-def cylinder_packing():
-    scene = vibrated_cylinder(1200, drive="static", seed=8)
-    return scene.system.position
-
-
 @pytest.mark.parametrize("tangential", [True, False])
-def test_frictional_cylinder_walls_screen_the_bottom(cylinder_packing, tangential):
-    scene = vibrated_cylinder(1200, drive="static", lid=True, seed=8, tangential_walls=tangential,
-                              positions=cylinder_packing, track=["wall_force"])
+def test_frictional_cylinder_walls_screen_the_bottom(tangential):
+    p, v, w, _, _ = poured_cylinder(2600, 11)
+    scene = vibrated_cylinder(2600, drive="static", lid=True, seed=11, tangential_walls=tangential,
+                              params=TABLE_A1, positions=p, velocities=v, omegas=w,
+                              track=["wall_force"], track_walls=[1])
     s = scene.system
     weight = (float(np.sum(s.mass)) + LID_MASS) * G
-    force, _, _ = mean_bottom_force(scene)
+    bottom, _, _ = mean_bottom_force(scene)
+    side, _, _ = mean_bottom_force(scene, wall=1)
+    # force balance: the cone and the cylinder carry grains and lid together
+    assert abs(bottom + side) == pytest.approx(weight, rel=0.005)
     if tangential:
-        assert abs(force) < 0.95 * weight
+        # the short column (about 20 mm above the funnel's rim in a 90 mm cylinder) is
+        # screened by a few per cent only, but clearly
+        assert abs(bottom) < 0.995 * weight
+        assert abs(side) > 0.005 * weight
     else:
-        assert abs(force) == pytest.approx(weight, rel=0.01)
+        assert abs(bottom) == pytest.approx(weight, rel=0.002)
+        assert abs(side) < 1e-6 * weight

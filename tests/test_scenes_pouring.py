@@ -14,6 +14,8 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
+from test_scenes_common import poured_cylinder
+
 from granrust.scenes import ConeCylinder, vibrated_cylinder
 from granrust.scenes.pouring import KE_THRESHOLD_MGD, BoxColumn, FunnelColumn, random_insertion
 
@@ -54,29 +56,27 @@ def bulk_packing_fraction(positions: np.ndarray, radii: np.ndarray, c: ConeCylin
 
 @pytest.fixture(scope="module")
 def poured():
-    return vibrated_cylinder(2600, seed=11)
+    return poured_cylinder(2600, 11)
 
 
 def test_2600_grains_end_inside_the_container(poured):
-    s = poured.system
+    p, _, _, r, info = poured
     c = ConeCylinder()
-    p, r = s.position, s.radius
     # overlap with a wall at most the contact's static compression (well below 1 % of R)
     assert np.all(c.inside(p, r, tolerance=0.01 * 2e-3))
     assert np.all(c.rho(p) + r <= c.radius * (1 + 1e-3))
-    info = poured.preparation["pour"]
     assert info["settled"] and info["final_mean_kinetic_energy"] < info["ke_threshold"]
     m = 8000 * 4 / 3 * math.pi * 2e-3**3
     assert info["ke_threshold"] == pytest.approx(KE_THRESHOLD_MGD * m * 9.81 * D, rel=1e-12)
 
 
 def test_2600_grains_bulk_packing_fraction(poured):
-    s = poured.system
+    p, _, _, r, _ = poured
     c = ConeCylinder()
-    phi, n = bulk_packing_fraction(s.position, s.radius, c, margin=2 * D)
+    phi, n = bulk_packing_fraction(p, r, c, margin=2 * D)
     assert n > 20_000  # the bulk region is large enough to measure
     assert 0.55 < phi < 0.64
-    surface = free_surface(s.position, s.radius, c)
+    surface = free_surface(p, r, c)
     assert 0.025 < surface < 0.036   # about 31 mm: 2600 grains fill the funnel and ~19 mm above it
 
 

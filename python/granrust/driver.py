@@ -7,14 +7,9 @@ from the interval); the driver steps the kernel exactly to the next step at whic
 channel is due (or a checkpoint, the end, or a chunk of about a quarter of a second of wall
 time for progress and Ctrl-C), then reads the due observables. Nothing is averaged.
 
-Observables come from the kernel (``System.observe(name)``, with ``System.track(...)``
-called before stepping for those that accumulate every step) when the kernel provides them.
-Until then the instantaneous ones are computed here from the state arrays at sample time
-only (:class:`Observers`): ``collective_rotation`` (Omega_c, eq. 3.1; Theta_c, eq. 3.2, as
-the mean unwrapped angle travelled about the axis, which is the exact integral of Omega_c
-provided no grain turns by more than pi about the axis between two samples),
-``angular_momentum``, ``center_of_mass``, ``kinetic_energy``, ``coordination``.
-Unrecorded observables are never computed.
+Observables come from the kernel, ``System.observe(name)`` at sample steps only; those
+that accumulate every step (Theta_c, the energy balance, wall forces) are switched on when
+the scene is built, and only when recorded. Unrecorded observables are never computed.
 """
 from __future__ import annotations
 
@@ -41,8 +36,6 @@ FLUSH_SAMPLES = 50_000
 FLUSH_BYTES = 64 << 20
 #: Target wall time of one kernel call (progress and Ctrl-C granularity).
 CHUNK_WALL = 0.25
-#: Observables the Python side can compute from the state when the kernel cannot.
-PYTHON_OBSERVABLES = ("collective_rotation", "angular_momentum", "center_of_mass", "kinetic_energy", "coordination")
 
 
 def _version() -> str:
@@ -105,153 +98,34 @@ class RunResult:
 
 # ----------------------------------------------------------------------------- observables
 def _check_observables(record: Mapping[str, Any]) -> None:
+    """Refuse, before the (possibly long) build, a scene that records what the installed
+    kernel cannot compute."""
     from granrust.system import System
 
-    if hasattr(System, "observe"):
-        return
-    for name in record:
-        if name != "frames" and name not in PYTHON_OBSERVABLES:
-            raise SceneError(f"[record].{name} needs the kernel's System.observe({name!r}), which this "
-                             "installation does not provide yet")
+    if not hasattr(System, "observe") and any(name != "frames" for name in record):
+        name = next(name for name in record if name != "frames")
+        raise SceneError(f"[record].{name} needs the kernel's System.observe({name!r}), which this "
+                         "installation does not provide yet")
 
 
 class Observers:
-    """Samples the recorded observables of a built scene, from the kernel when it provides
-    them, else from the state arrays (see the module docstring). Holds the Python-side
-    trackers (unwrapped angles for Theta_c), which :meth:`state` and :meth:`set_state`
-    save in and restore from a checkpoint."""
+    """Samples the recorded observables of a built scene from the kernel
+    (``System.observe``), with the options of the scene (coordination tolerance, the wall
+    of ``wall_force``). The accumulating observables (Theta_c, energy balance, wall
+    forces) were switched on when the system was built (:func:`granrust.scenefile.build`);
+    their accumulators are part of the kernel's snapshot. Nothing else is computed."""
 
     def __init__(self, built: scenefile.Built, record: Mapping[str, Any]) -> None:
-        self.built = built
         self.system = built.system
         self.names = [n for n in record if n != "frames"]
-        self.record = record
-        self.axis = np.asarray(built.axis, dtype=np.float64)
-        self.kernel = self._kernel_observables()
-        missing = [n for n in self.names if n not in self.kernel and n not in PYTHON_OBSERVABLES]
-        if missing:
-            raise SceneError(f"[record].{missing[0]} needs the kernel's System.observe({missing[0]!r}), which this "
-                             "installation does not provide yet")
-        self.wall_index = None
+        self.options: dict[str, dict[str, Any]] = {name: {} for name in self.names}
+        if "coordination" in record:
+            self.options["coordination"]["tolerance"] = float(record["coordination"]["tolerance"])
         if "wall_force" in record:
-            wall = record["wall_force"]["wall"]
-            if isinstance(wall, int):
-                built.walls.setdefault(str(wall), wall)
-                wall = str(wall)
-            if wall not in built.walls:
-                raise SceneError(f"[record].wall_force.wall = {wall!r}: the container has walls "
-                                 f"{', '.join(map(repr, built.walls)) or '(none named)'}")
-            self.wall_index = built.walls[wall]
-        self.tolerance = record.get("coordination", {}).get("tolerance", 0.0)
-        if self.kernel and hasattr(self.system, "track"):
-            self.system.track(sorted(self.kernel), axis=tuple(map(float, self.axis)), wall=self.wall_index,
-                              tolerance=self.tolerance)
-        self._theta_prev: np.ndarray | None = None
-        self._theta_acc: np.ndarray | None = None
-        self._box = self._periodic_box()
-        if "coordination" in self.names and "coordination" not in self.kernel:
-            import scipy.spatial  # noqa: F401  (imported before the file exists, not at the first sample)
+            self.options["wall_force"]["wall"] = built.wall_index(record["wall_force"]["wall"])
 
-    def _kernel_observables(self) -> set[str]:
-        """The recorded observables the kernel computes: all, once it has ``observe``, except
-        those it lists as unsupported (``System.observables``, if it advertises them)."""
-        if not hasattr(self.system, "observe"):
-            return set()
-        supported = getattr(self.system, "observables", None)
-        if supported is None:
-            return set(self.names)
-        return {n for n in self.names if n in set(supported)}
-
-    def _periodic_box(self) -> tuple[np.ndarray, np.ndarray] | None:
-        periodic = np.asarray(getattr(self.system, "periodic", (False, False, False)), dtype=bool)
-        if not periodic.any():
-            return None
-        domain = getattr(self.system, "domain", None)
-        if domain is None:
-            raise SceneError("a periodic system needs its domain to compute coordination")
-        lo, hi = (np.asarray(x, dtype=np.float64) for x in domain)
-        return periodic, hi - lo
-
-    # -- trackers -------------------------------------------------------------------
-    def state(self) -> dict:
-        if self._theta_acc is None:
-            return {}
-        return {"theta_prev": self._theta_prev.copy(), "theta_acc": self._theta_acc.copy()}
-
-    def set_state(self, state: Mapping[str, Any]) -> None:
-        if "theta_acc" in state:
-            self._theta_prev = np.asarray(state["theta_prev"], dtype=np.float64).copy()
-            self._theta_acc = np.asarray(state["theta_acc"], dtype=np.float64).copy()
-
-    # -- sampling -------------------------------------------------------------------
     def sample(self, name: str) -> dict[str, Any]:
-        if name in self.kernel:
-            return self.system.observe(name)
-        return getattr(self, f"_py_{name}")()
-
-    def _relative(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        r = self.system.unwrapped_position
-        return r[:, 0] - self.axis[0], r[:, 1] - self.axis[1], self.system.velocity
-
-    def _py_collective_rotation(self) -> dict[str, float]:
-        x, y, v = self._relative()
-        r2 = x * x + y * y
-        thetadot = np.divide(x * v[:, 1] - y * v[:, 0], r2, out=np.zeros_like(r2), where=r2 > 0)
-        theta = np.arctan2(y, x)
-        if self._theta_acc is None:
-            self._theta_prev, self._theta_acc = theta, np.zeros_like(theta)
-        else:
-            d = theta - self._theta_prev
-            d -= 2 * np.pi * np.round(d / (2 * np.pi))
-            self._theta_acc = self._theta_acc + d
-            self._theta_prev = theta
-        return {"omega_c": float(np.mean(thetadot)), "theta_c": float(np.mean(self._theta_acc))}
-
-    def _py_angular_momentum(self) -> dict[str, float]:
-        x, y, v = self._relative()
-        m = self.system.mass
-        rad = self.system.radius
-        return {"m_ax": float(np.sum(m * (x * v[:, 1] - y * v[:, 0]))),
-                "m_rot": float(np.sum(0.4 * m * rad * rad * self.system.omega[:, 2]))}
-
-    def _py_center_of_mass(self) -> dict[str, np.ndarray]:
-        m = self.system.mass
-        total = m.sum()
-        return {"position": (m[:, None] * self.system.unwrapped_position).sum(axis=0) / total,
-                "velocity": (m[:, None] * self.system.velocity).sum(axis=0) / total}
-
-    def _py_kinetic_energy(self) -> dict[str, float]:
-        tr, rot = self.system.kinetic_energy()
-        return {"translational": float(tr), "rotational": float(rot)}
-
-    def _py_coordination(self) -> dict[str, float]:
-        """Z = N^-1 sum_ij Theta(R_i + R_j + delta - |r_ij|) (sec. 5.2.1), delta = tolerance R_min."""
-        from scipy.spatial import cKDTree
-
-        pos = self.system.position
-        rad = self.system.radius
-        n = len(pos)
-        if n < 2:
-            return {"z": 0.0}
-        delta = self.tolerance * float(rad.min())
-        cutoff = 2 * float(rad.max()) + delta
-        lo = pos.min(axis=0)
-        shifted = pos - lo
-        boxsize = shifted.max(axis=0) + 2 * cutoff + 1.0
-        if self._box is not None:
-            periodic, length = self._box
-            boxsize = np.where(periodic, length, boxsize)
-            shifted = np.where(periodic, np.mod(shifted, length), shifted)
-        pairs = cKDTree(shifted, boxsize=boxsize).query_pairs(cutoff, output_type="ndarray")
-        if len(pairs) == 0:
-            return {"z": 0.0}
-        d = pos[pairs[:, 1]] - pos[pairs[:, 0]]
-        if self._box is not None:
-            periodic, length = self._box
-            d = np.where(periodic, d - length * np.round(d / length), d)
-        dist = np.sqrt(np.einsum("ij,ij->i", d, d))
-        touching = dist < rad[pairs[:, 0]] + rad[pairs[:, 1]] + delta
-        return {"z": 2.0 * float(np.count_nonzero(touching)) / n}
+        return self.system.observe(name, **self.options[name])
 
 
 # ----------------------------------------------------------------------------- the run
@@ -381,7 +255,6 @@ class _Run:
 
     def reopen(self, ckpt: runfile.Checkpoint) -> None:
         self.system.restore(ckpt.state)
-        self.observers.set_state(ckpt.driver.get("arrays", {}))
         self.next = {k: int(v) for k, v in ckpt.driver["next"].items()}
         self.wall_before = float(ckpt.driver.get("wall", 0.0))
         if int(self.system.step) != ckpt.step:
@@ -394,7 +267,7 @@ class _Run:
         self.writer.flush()
         driver = {"step": int(self.system.step), "time": float(self.system.time), "next": dict(self.next),
                   "counts": dict(self.writer.counts), "wall": self.wall_before + wall, "n_steps": self.n_steps,
-                  "arrays": self.observers.state()}
+                  "arrays": {}}
         runfile.write_checkpoint(self.ckpt_path, runfile.Checkpoint(
             state=self.system.snapshot(), driver=driver, scene=self.scene.text,
             resolved=json.dumps(self.scene.resolved, sort_keys=True), status=status))

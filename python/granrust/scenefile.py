@@ -617,6 +617,23 @@ class Built:
     walls: dict[str, int] = field(default_factory=dict)
     info: dict = field(default_factory=dict)
 
+    def wall_index(self, wall: str | int) -> int:
+        """The index of a wall given by name ("bottom", ...) or index."""
+        if isinstance(wall, int):
+            return wall
+        if wall not in self.walls:
+            raise SceneError(f"[record].wall_force.wall = {wall!r}: the container's walls are "
+                             f"{', '.join(map(repr, self.walls)) or '(none named)'}, or give an index")
+        return self.walls[wall]
+
+
+#: Observables that accumulate every step and must be switched on when the system is built.
+TRACKED = ("collective_rotation", "energy_balance", "wall_force")
+
+
+def _tracked(r: dict) -> list[str]:
+    return [name for name in TRACKED if name in r["record"]]
+
 
 def build(scene: Scene, *, threads: int | None = None) -> Built:
     """Build the system of a resolved scene (deterministic in the scene's seed)."""
@@ -753,6 +770,15 @@ def _build_with_builder(builder: Callable, r: dict, threads: int) -> Built:
     else:  # periodic_box
         kwargs = dict(common, n_grains=g["count"], size=tuple(c["size"][:2]), radius=radius, fractions=fractions,
                       top=c["size"][2] if c["top"] else None)
+    track = _tracked(r)
+    if track:
+        if "track" not in inspect.signature(builder).parameters:
+            raise SceneError(f"[record].{track[0]} accumulates every step, and granrust.scenes.{name} cannot "
+                             "switch it on (no track argument): this installation does not provide yet")
+        wall = r["record"].get("wall_force", {}).get("wall", "bottom")
+        if wall not in ("bottom",):
+            raise SceneError(f"[record].wall_force.wall = {wall!r}: granrust.scenes.{name} tracks the bottom wall only")
+        kwargs["track"] = track
     try:
         made = builder(**kwargs)
     except TypeError as exc:
@@ -863,13 +889,27 @@ def _build_plane_container(r: dict, threads: int) -> Built:
     if not c.get("top", True):
         hi[2] = size[2] + max(0.1, 20 * rmax)
     young = species["young"]
+    axis = (0.5 * size[0], 0.5 * size[1])
+    track = _tracked(r)
+    tracking: dict[str, Any] = {"axis": axis}
+    if "collective_rotation" in track:
+        tracking["track_collective"] = True
+    if "energy_balance" in track:
+        tracking["track_energy"] = True
+    if "wall_force" in track:
+        wall = r["record"]["wall_force"]["wall"]
+        index = wall if isinstance(wall, int) else names_w.get(wall)
+        if index is None or index >= len(walls):
+            raise SceneError(f"[record].wall_force.wall = {wall!r}: the container's walls are "
+                             f"{', '.join(map(repr, names_w))} (indices 0-{len(walls) - 1})")
+        tracking["track_walls"] = [index]
     system = gs.System(
         positions=pos, radii=radii, contacts=_contacts(r), velocities=vel,
         densities=species["density"], species=np.full(g["count"], si), walls=walls,
         domain=(tuple(lo), tuple(hi)), periodic=periodic, dt=sim["dt"], threads=threads,
-        material=(young, species["poisson"]) if young is not None else None,
+        material=(young, species["poisson"]) if young is not None else None, **tracking,
     )
-    return Built(system=system, axis=(0.5 * size[0], 0.5 * size[1]), walls=names_w,
+    return Built(system=system, axis=axis, walls=names_w,
                  info={"builder": "granrust.scenefile (plane container)", "size": size, "periodic": list(periodic),
                        "domain": [lo, hi]})
 

@@ -64,9 +64,10 @@ def check_arrays(n: int, positions: Any, velocities: Any, omegas: Any) -> tuple:
 TRACKED = {"collective_rotation": "track_collective", "energy_balance": "track_energy", "wall_force": "track_walls"}
 
 
-def tracking(track: Sequence[str], bottom: int | None, axis: tuple[float, float]) -> dict:
+def tracking(track: Sequence[str], bottom: int | None, axis: tuple[float, float],
+             walls: Sequence[int] = ()) -> dict:
     """System keyword arguments for the accumulating observables in ``track`` (the
-    ``wall_force`` of the bottom wall), about the vertical ``axis``."""
+    ``wall_force`` of the bottom wall and of the extra ``walls``), about the vertical ``axis``."""
     unknown = sorted(set(track) - set(TRACKED))
     if unknown:
         raise SceneError(f"track = {list(track)}: {unknown} cannot be tracked; expected some of {sorted(TRACKED)}")
@@ -79,4 +80,6 @@ def tracking(track: Sequence[str], bottom: int | None, axis: tuple[float, float]
         if bottom is None:
             raise SceneError("track = ['wall_force']: the scene has no bottom wall")
         kwargs["track_walls"] = [bottom]
+    if walls:
+        kwargs["track_walls"] = sorted(set(kwargs.get("track_walls", [])) | set(map(int, walls)))
     return kwargs

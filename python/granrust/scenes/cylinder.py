@@ -77,6 +77,7 @@ def vibrated_cylinder(
     headroom: float | None = None,
     convention: str = "granrust",
     track: Sequence[str] = (),
+    track_walls: Sequence[int] = (),
 ) -> Scene:
     """The cone-based cylinder of sec. 2.2.1 on the shaker, ready to run (module docstring).
 
@@ -93,7 +94,8 @@ def vibrated_cylinder(
     system's wall list: 0 cone (the bottom), 1 cylinder, 2 top plane if ``top``; the
     lid's plane follows (``Scene.lid_wall``). ``track`` names the observables that
     accumulate from the start ("collective_rotation", "energy_balance", "wall_force" of
-    the bottom), about the container's axis.
+    the bottom), about the container's axis; ``track_walls`` more walls (indices) whose
+    ``wall_force`` is to be available.
     """
     if vane is True:
         vane = "free"
@@ -187,7 +189,7 @@ def vibrated_cylinder(
     bodies = [make_vane(vane, vane_angle)] if geometry is not None else []
     walls = container.walls(params.wall, tangential=tangential_walls, motion=motion, top=top)
     grains_top = float(np.max(positions[:, 2] + radii, initial=0.0))
-    kwargs: dict[str, Any] = {"convention": convention, **tracking(track, 0, container.axis)}
+    kwargs: dict[str, Any] = {"convention": convention, **tracking(track, 0, container.axis, track_walls)}
     if bodies:
         kwargs["bodies"] = bodies
     lid_body = None

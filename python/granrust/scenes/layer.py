@@ -80,6 +80,7 @@ def quasi2d_layer(
     max_pour_time: float = 2.0,
     convention: str = "granrust",
     track: Sequence[str] = (),
+    track_walls: Sequence[int] = (),
 ) -> Scene:
     """A vertical quasi-2D layer on a vibrating plate (module docstring; fig. 5.1 a-g).
 
@@ -163,7 +164,7 @@ def quasi2d_layer(
     system = System(positions, grain_r, contacts=params.grain, velocities=velocities, omegas=omegas,
                     densities=params.density, walls=walls, dt=dt, material=material, threads=threads,
                     domain=((-0.5 * width, -gap, -gap), (0.5 * width, 2 * gap, height + gap)), periodic=periodic,
-                    convention=convention, max_initial_overlap=0.02, **tracking(track, 0, (0.0, 0.5 * gap)))
+                    convention=convention, max_initial_overlap=0.02, **tracking(track, 0, (0.0, 0.5 * gap), track_walls))
     resolved["dt"] = system.resolved_dt
     resolved["n_grains"] = system.n
     return Scene(name="quasi2d_layer", system=system, walls=tuple(walls), axis=(0.0, 0.5 * gap), bottom_wall=0,
@@ -195,6 +196,7 @@ def periodic_box(
     headroom: float = 0.05,
     convention: str = "granrust",
     track: Sequence[str] = (),
+    track_walls: Sequence[int] = (),
 ) -> Scene:
     """The 3D box periodic in x and y on a vibrating plate (module docstring; fig. 5.1h).
 
@@ -263,7 +265,7 @@ def periodic_box(
     system = System(positions, radii, contacts=params.grain, velocities=velocities, omegas=omegas,
                     densities=params.density, walls=walls, dt=dt, material=material, threads=threads,
                     domain=((*lo_xy, -2 * r_max), (*hi_xy, z_hi)), periodic=periodic, convention=convention,
-                    **kwargs, **tracking(track, 0, (0.0, 0.0)))
+                    **kwargs, **tracking(track, 0, (0.0, 0.0), track_walls))
     resolved["dt"] = system.resolved_dt
     observables = ["center_of_mass", "kinetic_energy", "coordination", "wall_force", "energy_balance"]
     if lid_body is not None:

@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 
 use super::{Shape, Surface, Wall};
-use crate::contact::{hertz_mindlin, ContactGeometry, Kinematics, MindlinHistory, NoFriction, Tangential};
+use crate::contact::{hertz_mindlin, ContactGeometry, ContactOutput, Kinematics, MindlinHistory, NoFriction, Tangential};
 use crate::state::{Particles, Vec3};
 
 const MIN_LEN: usize = 512;
@@ -49,19 +49,41 @@ pub fn wall_forces(
     }
 }
 
-fn pass<S: Surface, T: Tangential>(
+/// The contact of grain `i` with the wall: its normal and the kernel's output, or `None`
+/// (then the grain's history with this wall ends).
+#[inline(always)]
+fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool>(
     wall: &Wall,
     surface: &S,
     (offset, wall_velocity): (Vec3, Vec3),
+    p: (&Vec3, &Vec3, &Vec3, f64, f64),
+    shear: &mut Vec3,
+    dt: f64,
+    implicit_dt: f64,
+) -> Option<(Vec3, ContactOutput)> {
+    let (position, velocity, omega, r, mass) = p;
+    let Some((normal, delta)) = surface.contact(&(position - offset), r) else {
+        if T::ACTIVE {
+            *shear = Vec3::zeros();
+        }
+        return None;
+    };
+    let arm_i = r - wall.arm.overlap_factor() * delta;
+    let geometry = ContactGeometry { normal, delta, reff: r, meff: mass, arm_i, arm_j: 0.0 };
+    let kin = Kinematics { v_i: *velocity, omega_i: *omega, v_j: wall_velocity, omega_j: Vec3::zeros() };
+    Some((normal, hertz_mindlin::<T, ENERGY>(&wall.params, &geometry, &kin, shear, dt, implicit_dt)))
+}
+
+fn pass<S: Surface, T: Tangential>(
+    wall: &Wall,
+    surface: &S,
+    motion: (Vec3, Vec3),
     parts: &mut Particles,
     shear: &mut [Vec3],
     dt: f64,
     implicit_dt: f64,
 ) {
-    let arm_factor = wall.arm.overlap_factor();
-    let params = wall.params;
     let Particles { position, velocity, omega, radius, mass, force, torque, .. } = parts;
-    let (position, velocity, omega, radius, mass) = (&*position, &*velocity, &*omega, &*radius, &*mass);
     force
         .par_iter_mut()
         .zip(torque.par_iter_mut())
@@ -69,19 +91,12 @@ fn pass<S: Surface, T: Tangential>(
         .enumerate()
         .with_min_len(MIN_LEN)
         .for_each(|(i, ((f, tq), s))| {
-            let r = radius[i];
-            let Some((normal, delta)) = surface.contact(&(position[i] - offset), r) else {
+            let grain = (&position[i], &velocity[i], &omega[i], radius[i], mass[i]);
+            if let Some((_, out)) = grain_contact::<S, T, false>(wall, surface, motion, grain, s, dt, implicit_dt) {
+                *f += out.force;
                 if T::ACTIVE {
-                    *s = Vec3::zeros();
+                    *tq += out.torque_i;
                 }
-                return;
-            };
-            let geometry = ContactGeometry { normal, delta, reff: r, meff: mass[i], arm_i: r - arm_factor * delta, arm_j: 0.0 };
-            let kin = Kinematics { v_i: velocity[i], omega_i: omega[i], v_j: wall_velocity, omega_j: Vec3::zeros() };
-            let out = hertz_mindlin::<T, false>(&params, &geometry, &kin, s, dt, implicit_dt);
-            *f += out.force;
-            if T::ACTIVE {
-                *tq += out.torque_i;
             }
         });
 }
@@ -91,17 +106,14 @@ fn pass<S: Surface, T: Tangential>(
 fn pass_recorded<S: Surface, T: Tangential>(
     wall: &Wall,
     surface: &S,
-    (offset, wall_velocity): (Vec3, Vec3),
+    motion: (Vec3, Vec3),
     parts: &mut Particles,
     shear: &mut [Vec3],
     record: WallRecord<'_>,
     dt: f64,
     implicit_dt: f64,
 ) {
-    let arm_factor = wall.arm.overlap_factor();
-    let params = wall.params;
     let Particles { position, velocity, omega, radius, mass, force, torque, .. } = parts;
-    let (position, velocity, omega, radius, mass) = (&*position, &*velocity, &*omega, &*radius, &*mass);
     force
         .par_iter_mut()
         .zip(torque.par_iter_mut())
@@ -110,24 +122,17 @@ fn pass_recorded<S: Surface, T: Tangential>(
         .enumerate()
         .with_min_len(MIN_LEN)
         .for_each(|(i, (((f, tq), s), (rec, diss)))| {
-            let r = radius[i];
-            let Some((normal, delta)) = surface.contact(&(position[i] - offset), r) else {
-                if T::ACTIVE {
-                    *s = Vec3::zeros();
+            let grain = (&position[i], &velocity[i], &omega[i], radius[i], mass[i]);
+            (*rec, *diss) = match grain_contact::<S, T, true>(wall, surface, motion, grain, s, dt, implicit_dt) {
+                Some((normal, out)) => {
+                    *f += out.force;
+                    if T::ACTIVE {
+                        *tq += out.torque_i;
+                    }
+                    let fn_part = normal * out.force.dot(&normal);
+                    ([fn_part, out.force - fn_part], out.dissipated)
                 }
-                *rec = [Vec3::zeros(); 2];
-                *diss = 0.0;
-                return;
+                None => ([Vec3::zeros(); 2], 0.0),
             };
-            let geometry = ContactGeometry { normal, delta, reff: r, meff: mass[i], arm_i: r - arm_factor * delta, arm_j: 0.0 };
-            let kin = Kinematics { v_i: velocity[i], omega_i: omega[i], v_j: wall_velocity, omega_j: Vec3::zeros() };
-            let out = hertz_mindlin::<T, true>(&params, &geometry, &kin, s, dt, implicit_dt);
-            *f += out.force;
-            if T::ACTIVE {
-                *tq += out.torque_i;
-            }
-            let fn_part = normal * out.force.dot(&normal);
-            *rec = [fn_part, out.force - fn_part];
-            *diss = out.dissipated;
         });
 }
