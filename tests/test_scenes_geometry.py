@@ -88,11 +88,11 @@ def test_vane_geometry_and_inertia():
 
 def test_vane_height_leaves_the_stated_clearance_over_the_cone():
     c, v = ConeCylinder(), VaneGeometry()
-    z = v.centre_height(c.slope, 3e-3)
-    assert z == pytest.approx(14.555e-3, abs=1e-6)
+    z = v.centre_height(c.slope, 5e-3)
+    assert z == pytest.approx(16.634e-3, abs=1e-6)
     spheres = v.offsets(angle=0.7) + (0.0, 0.0, z)
     gaps = c.clearance(spheres, 3e-3)
-    assert gaps.min() == pytest.approx(3e-3, rel=1e-9)
+    assert gaps.min() == pytest.approx(5e-3, rel=1e-9)
 
 
 def test_thesis_tables():

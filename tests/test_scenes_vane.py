@@ -29,7 +29,7 @@ def test_vane_in_empty_vibrating_container_stays_at_rest():
         s.run(200)
         v = s.observe("vane")
         assert v["theta"] == 0.0 and v["omega"] == 0.0
-    assert scene.resolved["vane"]["centre"][2] == pytest.approx(GEOMETRY.centre_height(scene.resolved["container"]["slope_rad"], 3e-3))
+    assert scene.resolved["vane"]["centre"][2] == pytest.approx(GEOMETRY.centre_height(scene.resolved["container"]["slope_rad"], 5e-3))
 
 
 def test_vane_inertia_from_its_spin_up_under_a_constant_torque():
@@ -56,7 +56,7 @@ def axial_momentum(s, inertia: float) -> float:
 def test_grain_striking_a_blade_off_axis_spins_the_vane_with_its_angular_momentum(side):
     # probe scene to get the vane's height, then a grain 10 mm off the axis along the blade,
     # moving at 1 m/s towards the blade's face
-    z = GEOMETRY.centre_height(vibrated_cylinder(0, vane="free", drive="static").resolved["container"]["slope_rad"], 3e-3)
+    z = vibrated_cylinder(0, vane="free", drive="static").resolved["vane"]["centre"][2]
     x, y0, speed = 10e-3 * side, 12e-3, 1.0
     scene = vibrated_cylinder(1, drive="static", vane="free", positions=[[x, y0, z]],
                               velocities=[[0.0, -speed, 0.0]], tangential_walls=False)
@@ -75,3 +75,42 @@ def test_grain_striking_a_blade_off_axis_spins_the_vane_with_its_angular_momentu
     assert np.max(np.abs(total - l0)) <= 1e-9 * abs(l0)
     # and the vane turns steadily afterwards (free rotation, no friction on the axle)
     assert omega[-1] == pytest.approx(omega[-30], rel=1e-9)
+
+
+@pytest.fixture(scope="module")
+def vane_packing():
+    scene = vibrated_cylinder(2600, vane="free", drive="static", seed=2)
+    s = scene.system
+    return scene, s.position, s.velocity, s.omega
+
+
+def test_grains_poured_around_the_vane_leave_it_clear(vane_packing):
+    from granrust.scenes import ConeCylinder
+
+    scene, p, _, _ = vane_packing
+    r = scene.system.radius
+    vane = scene.bodies[0]
+    assert 0.0 <= vane.angle < 2 * math.pi and vane.mode == "free"
+    spheres = vane.sphere_positions()
+    gaps = np.linalg.norm(p[:, None] - spheres[None], axis=-1) - (r[:, None] + GEOMETRY.sphere_radius)
+    assert gaps.min() > -0.01 * R
+    assert np.all(ConeCylinder().inside(p, r, tolerance=0.01 * R))
+    v = scene.system.observe("vane")
+    assert v["theta"] == 0.0 and v["omega"] == 0.0     # the final scene starts it at rest
+
+
+@pytest.mark.parametrize("torque", [6e-3, -6e-3])
+def test_driven_vane_turns_with_the_torque_in_the_vibrated_packing(vane_packing, torque):
+    scene, p, v, w = vane_packing
+    driven = vibrated_cylinder(2600, gamma=39.8, freq=200.0, vane="torque", torque=torque, seed=2,
+                               positions=p, velocities=v, omegas=w, vane_angle=scene.bodies[0].angle)
+    s = driven.system
+    omega = []
+    for _ in range(2000):       # theta and omega are available every step
+        s.run(1)
+        omega.append(s.observe("vane")["omega"])
+    omega = np.array(omega)
+    assert np.sign(omega[500:].mean()) == np.sign(torque)
+    assert abs(omega[500:].mean()) > 2 * omega[500:].std() / math.sqrt(len(omega[500:]) / 100)
+    # the motor alone would spin it up to T t / I: the packing resists
+    assert abs(omega[-1]) < 0.2 * abs(torque) * s.time / GEOMETRY.inertia

@@ -106,16 +106,17 @@ def plot_msd(
     (anchored at the longest lag of the first series) and ``∝ t^2`` (at the shortest)."""
     data = _series(series, "series")
     fig, ax = _figure()
-    xs: list[np.ndarray] = []
+    shown: list[tuple[np.ndarray, np.ndarray]] = []
     for label, x, y in data:
         x, y = _positive(x, y)
         if x.size:
             ax.loglog(x, y, "o-", ms=3, lw=1, label=label or None)
-            xs.append(x)
-    if not xs:
+            shown.append((x, y))
+    if not shown:
         raise ValueError("series: no positive (t, MSD) points to plot")
-    lo, hi = min(float(x.min()) for x in xs), max(float(x.max()) for x in xs)
-    x0, y0 = _positive(data[0][1], data[0][2])
+    lo, hi = min(float(x.min()) for x, _ in shown), max(float(x.max()) for x, _ in shown)
+    # Reference lines anchored on the first series that has something to show.
+    x0, y0 = shown[0]
     for s in reference_slopes:
         anchor = 0 if s >= 1.5 else -1
         ta, ya = x0[anchor], y0[anchor]

@@ -23,8 +23,8 @@ with ``os.replace`` only once it is complete, so ``RUN.h5`` never exists half-cr
 The checkpoint is a separate HDF5 file ``RUN.h5.ckpt``, written to ``RUN.h5.ckpt.tmp``,
 fsync'ed and moved over the previous one with ``os.replace``: it is always either the old or
 the new checkpoint, never a mixture. It holds the kernel's ``System.snapshot()``, the
-driver's state (next sample step and number of samples of every channel, Python-side
-trackers) and the scene; it is written only after the samples it counts have been flushed to
+driver's state (next sample step and number of samples of every channel) and the
+scene; it is written only after the samples it counts have been flushed to
 ``RUN.h5``. ``resume`` rewrites ``RUN.h5`` truncated to those counts (under a temporary
 name, then ``os.replace``) and continues, so the resumed file is, sample for sample, the
 file of an uninterrupted run.
@@ -165,8 +165,10 @@ class RunWriter:
         buf["time"].append(float(time))
         if channel == "frames":
             buf.setdefault("step", []).append(float(step))
-        for f in self._shapes[channel]:
+        for f, shape in self._shapes[channel].items():
             a = np.array(values[f], dtype=np.float64)
+            if a.shape != shape:
+                raise ValueError(f"observable {channel}.{f} has shape {a.shape}, the run file expects {shape}")
             buf[f].append(a)
             self.pending_bytes += a.nbytes + 8
         self._pending += 1

@@ -582,7 +582,10 @@ class System:
         ``energy_balance`` (drive_work, dissipated, kinetic, potential, elastic, residual;
         needs ``track_energy``). Grain observables exclude body spheres."""
         ax = tuple(map(float, self.axis))
-        return self._core.observe(name, axis=ax, wall=wall, tolerance=tolerance, body=body)
+        values = self._core.observe(name, axis=ax, wall=wall, tolerance=tolerance, body=body)
+        if "profile" in values:
+            values["profile"] = values["profile"][: self._n_grains]
+        return values
 
     def contact_count(self) -> int:
         return self._core.contact_count()

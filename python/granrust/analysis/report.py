@@ -293,7 +293,8 @@ def analyze_file(path: str | os.PathLike[str], plots_dir: str | os.PathLike[str]
     out = Path(plots_dir)
     out.mkdir(parents=True, exist_ok=True)
     lines: list[str] = []
-    with h5py.File(path, "r") as h5:
+    # SWMR read: a run file whose writer was killed opens all the same (runfile.py).
+    with h5py.File(path, "r", swmr=True) as h5:
         attrs = h5.attrs
         version = attrs.get("version", "?")
         seed = attrs.get("seed", "?")

@@ -15,10 +15,13 @@ spacing, 0.113 g each, I = 351.9 g mm^2, centred on the container axis and fixed
 lab frame (mechanically isolated from the container, sec. 2.1.1); ``vane="free"`` turns
 freely about the vertical axis, ``vane="torque"`` is driven by a constant torque
 (6e-3 N m, sec. 6.2). Its centre is placed at the height at which the lowest sphere of
-the blade's tip is ``vane_clearance`` (3 mm, along the cone's normal) above the funnel:
-14.56 mm above the apex, so that the blade spans z = 7.06-22.06 mm and sits inside the
-packing of 2600 grains (free surface near 31 mm). During the pour the vane is free; the
-final system starts it at rest at the angle it was left at.
+the blade's tip is ``vane_clearance`` (5 mm, along the cone's normal) above the funnel:
+16.63 mm above the apex, so that the blade spans z = 9.13-24.13 mm and sits inside the
+packing of 2600 grains (free surface near 31-33 mm). The clearance is larger than a grain
+diameter so that no grain is pinched between the blade's tip and the funnel (with 3 mm,
+grains wedged there and were squeezed by the container's every stroke, kicking the
+vane). During the pour the vane is free; the final system starts it at rest at the
+angle the grains turned it to.
 
 Lid (sec. 6.2): a horizontal plate of 218 g free to move vertically only, put on the
 settled pile at the top of its highest grain and settled again (static container) before
@@ -43,8 +46,9 @@ from granrust.system import Motion, System, rayleigh_time
 
 #: Mass of the lid, sec. 6.2 (kg).
 LID_MASS = 0.218
-#: Default clearance between the vane's lowest tip sphere and the funnel (m).
-VANE_CLEARANCE = 3e-3
+#: Default clearance between the vane's lowest tip sphere and the funnel (m): more than a
+#: grain diameter, so that no grain is pinched between the blade and the funnel.
+VANE_CLEARANCE = 5e-3
 #: Volume fraction at which grains are inserted before they are poured.
 INSERTION_FRACTION = 0.25
 
@@ -67,6 +71,7 @@ def vibrated_cylinder(
     top: bool = False,
     torque: float = DRIVE_TORQUE,
     vane_clearance: float = VANE_CLEARANCE,
+    vane_angle: float = 0.0,
     seed: int = 0,
     positions: np.ndarray | None = None,
     velocities: np.ndarray | None = None,
@@ -90,7 +95,8 @@ def vibrated_cylinder(
     sec. 3.1.4). ``radius`` is one radius or a list mixed in number ``fractions`` (equal
     by default). ``params`` defaults to table A.1, or table A.3 when the vane is driven
     or there is a lid (the set-up of chapter 6). ``positions`` (with optional
-    ``velocities``/``omegas``) skips the pour. The container's walls come first in the
+    ``velocities``/``omegas``) skips the pour (with a vane, ``vane_angle`` is then its
+    angle; a pour leaves the vane where the grains turned it, ``Scene.bodies[0].angle``). The container's walls come first in the
     system's wall list: 0 cone (the bottom), 1 cylinder, 2 top plane if ``top``; the
     lid's plane follows (``Scene.lid_wall``). ``track`` names the observables that
     accumulate from the start ("collective_rotation", "energy_balance", "wall_force" of
@@ -104,6 +110,8 @@ def vibrated_cylinder(
     lid_mass = None if lid in (None, False) else (LID_MASS if lid is True else float(lid))
     if lid_mass is not None and not lid_mass > 0:
         raise SceneError(f"lid = {lid}: the lid's mass must be > 0")
+    if lid_mass is not None and n_grains == 0:
+        raise SceneError("lid: the lid rests on the grains; an empty container cannot hold it")
     if params is None:
         params = TABLE_A3 if (vane == "torque" or lid_mass is not None) else TABLE_A1
     motion, drive_info = resolve_drive(drive, gamma=gamma, freq=freq, amplitude=amplitude, band=band, seed=seed)
@@ -142,7 +150,6 @@ def vibrated_cylinder(
 
     top_of_column = container.height
     preparation: dict[str, Any] = {}
-    vane_angle = 0.0
     lid_height = None
     if positions is None and n_grains == 0:
         positions = np.empty((0, 3))

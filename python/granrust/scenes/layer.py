@@ -216,6 +216,8 @@ def periodic_box(
     positions, velocities, omegas = check_arrays(n_grains, positions, velocities, omegas)
     r_max = float(radii.max(initial=GRAIN_RADIUS))
     lid_mass = None if lid in (None, False) else (LID_MASS if lid is True else float(lid))
+    if lid_mass is not None and (n_grains == 0 or not lid_mass > 0):
+        raise SceneError(f"lid = {lid}: the lid needs a positive mass and grains to rest on")
     material = (params.young, params.poisson)
     periodic = (True, True, False)
     resolved: dict[str, Any] = {"scene": "periodic_box", "n_grains": n_grains, "seed": seed, "drive": drive_info,
