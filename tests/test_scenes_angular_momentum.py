@@ -46,6 +46,9 @@ def history(packing, tangential: bool) -> np.ndarray:
     for _ in range(STEPS // EVERY):
         s.run(EVERY)
         out.append(angular_momentum(s))
+        # the kernel's observable (about the scene's axis) agrees with this computation
+        k = s.observe("angular_momentum")
+        assert (k["m_ax"], k["m_rot"]) == pytest.approx(out[-1], rel=1e-10, abs=1e-20)
     return np.array(out)
 
 

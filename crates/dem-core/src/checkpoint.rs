@@ -109,7 +109,7 @@ impl System {
         p.force.clone_from(&s.force);
         p.torque.clone_from(&s.torque);
         self.reference.clone_from(&s.reference);
-        self.list = PairList { pairs: s.pairs.clone(), shear: s.shear.clone() };
+        self.list = PairList::from_parts(s.pairs.clone(), s.shear.clone(), &s.reference, &self.domain);
         self.wall_shear.clone_from(&s.wall_shear);
         if let Drive::Noise(n) = &mut self.drive {
             if s.drive_phasor.len() != n.phasor.len() {

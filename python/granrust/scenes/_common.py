@@ -83,3 +83,40 @@ def tracking(track: Sequence[str], bottom: int | None, axis: tuple[float, float]
     if walls:
         kwargs["track_walls"] = sorted(set(kwargs.get("track_walls", [])) | set(map(int, walls)))
     return kwargs
+
+
+#: The kernel's default limit on initial overlaps (fraction of the smaller radius).
+DEFAULT_OVERLAP_LIMIT = 0.02
+
+
+def settled_overlap_limit(positions: np.ndarray, radii: np.ndarray, wall_gaps: np.ndarray | None = None,
+                          box: Sequence[float] | None = None) -> float:
+    """The initial-overlap limit for rebuilding a system from a state the kernel settled:
+    the default 2 %, or 1.25 times the deepest overlap present (grain pairs, minimum image
+    along the periodic axes of ``box``; ``wall_gaps`` the grains' gaps to the walls), so
+    that the static overlaps of a compressed packing (soft grains under the lid) pass."""
+    from scipy.spatial import cKDTree
+
+    p = np.asarray(positions, dtype=np.float64)
+    r = np.asarray(radii, dtype=np.float64)
+    worst = 0.0
+    if len(p) > 1:
+        if box is not None:
+            period = np.asarray(box, dtype=np.float64)
+            lo = p.min(axis=0)
+            q = np.where(np.isfinite(period), np.mod(p - lo, np.where(np.isfinite(period), period, 1.0)), p - lo)
+            size = np.where(np.isfinite(period), period, q.max(axis=0) + 4 * r.max() + 1.0)
+            tree = cKDTree(q, boxsize=size)
+        else:
+            q = p
+            tree = cKDTree(q)
+        pairs = tree.query_pairs(2 * float(r.max()), output_type="ndarray")
+        if len(pairs):
+            d = q[pairs[:, 0]] - q[pairs[:, 1]]
+            if box is not None:
+                d -= np.where(np.isfinite(period), period * np.round(d / np.where(np.isfinite(period), period, 1.0)), 0.0)
+            delta = r[pairs[:, 0]] + r[pairs[:, 1]] - np.linalg.norm(d, axis=1)
+            worst = max(worst, float(np.max(delta / np.minimum(r[pairs[:, 0]], r[pairs[:, 1]]))))
+    if wall_gaps is not None and len(p):
+        worst = max(worst, float(np.max(-np.asarray(wall_gaps) / r)))
+    return max(DEFAULT_OVERLAP_LIMIT, 1.25 * worst)

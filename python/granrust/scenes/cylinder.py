@@ -35,7 +35,8 @@ from typing import Any, Sequence
 import numpy as np
 
 from granrust.errors import SceneError
-from granrust.scenes._common import check_arrays, grain_radii, kernel_class, sphere_volume, tracking
+from granrust.scenes._common import (DEFAULT_OVERLAP_LIMIT, check_arrays, grain_radii, kernel_class,
+                                     settled_overlap_limit, sphere_volume, tracking)
 from granrust.scenes.container import ConeCylinder
 from granrust.scenes.drive import initial_displacement, resolve_drive
 from granrust.scenes.parameters import GRAIN_RADIUS, TABLE_A1, TABLE_A3, ThesisParameters
@@ -151,6 +152,7 @@ def vibrated_cylinder(
     top_of_column = container.height
     preparation: dict[str, Any] = {}
     lid_height = None
+    settled_by_kernel = positions is None
     if positions is None and n_grains == 0:
         positions = np.empty((0, 3))
     if n_grains == 0 and dt is None:
@@ -172,7 +174,8 @@ def vibrated_cylinder(
         if geometry is not None:
             offsets = geometry.offsets(0.0) + np.asarray(vane_centre)
             obstacles = (offsets, np.full(len(offsets), geometry.sphere_radius + 0.05 * r_max))
-        domain = _domain(container, top_of_column + r_max)
+        vane_top = 0.0 if geometry is None else vane_centre[2] + geometry.dimensions[2]
+        domain = _domain(container, max(top_of_column, vane_top) + r_max)
         result, poured = pour(
             radii, column, container.walls(params.wall, tangential=tangential_walls),
             seed=seed, contacts=params.grain, densities=params.density, domain=domain, dt=dt,
@@ -183,6 +186,7 @@ def vibrated_cylinder(
         if geometry is not None:
             vane_angle = float(poured.observe("vane")["theta"]) % (2 * math.pi)
     if lid_mass is not None:
+        settled_by_kernel = True
         positions, velocities, omegas, lid_height, lid_info = _settle_lid(
             positions, velocities, omegas, radii, container, params, lid_mass, dt, material, threads,
             max_pour_time, convention, [make_vane("free", vane_angle)] if geometry is not None else [],
@@ -206,10 +210,13 @@ def vibrated_cylinder(
         kwargs["lid"] = lid_body
         resolved["lid"] = {"mass": lid_mass, "height": lid_height + shift, "mass_source": "sec. 6.2",
                            "params_source": params.source.get("lid", params.name)}
+    # a packing the kernel settled keeps its static overlaps (deep for soft grains under a lid)
+    limit = (settled_overlap_limit(positions, radii, container.clearance(positions - (0.0, 0.0, shift), radii))
+             if settled_by_kernel else DEFAULT_OVERLAP_LIMIT)
     system = System(positions, radii, contacts=params.grain, velocities=velocities, omegas=omegas,
                     densities=params.density, walls=walls, dt=dt, material=material, threads=threads,
                     domain=_domain(container, max(container.height, grains_top, lid_height or 0.0) + headroom),
-                    **kwargs)
+                    max_initial_overlap=limit, **kwargs)
     resolved["dt"] = system.resolved_dt
     resolved["dt_source"] = "0.2 t_ray (eq. 2.6), as tables A.1-A.3" if dt is None else "given"
     if getattr(system, "rayleigh_time", None) is not None:
@@ -239,12 +246,16 @@ def _settle_lid(positions: np.ndarray, velocities: np.ndarray, omegas: np.ndarra
     """Put the lid on the top of the highest grain and let it and the pile settle."""
     Lid = kernel_class("Lid")
     height = float(np.max(positions[:, 2] + radii, initial=container.cone_height))
+    for vane in bodies:  # a vane sticking out of a shallow pile holds the lid up
+        height = max(height, float(np.max(vane.sphere_positions()[:, 2])) + vane.sphere_radius)
     kwargs: dict[str, Any] = {"convention": convention, "lid": Lid(height=height, mass=mass, params=params.lid)}
     if bodies:
         kwargs["bodies"] = bodies
     system = System(positions, radii, contacts=params.grain, velocities=velocities, omegas=omegas,
-                    densities=params.density, walls=container.walls(params.wall, tangential=tangential), dt=dt, material=material,
-                    threads=threads, domain=_domain(container, height + container.height), **kwargs)
+                    densities=params.density, walls=container.walls(params.wall, tangential=tangential), dt=dt,
+                    material=material, threads=threads, domain=_domain(container, height + container.height),
+                    max_initial_overlap=settled_overlap_limit(positions, radii, container.clearance(positions, radii)),
+                    **kwargs)
     threshold = ke_threshold(system.mass, radii)
     settled, ke = settle(system, threshold=threshold, max_time=max_time, min_time=0.02)
     z = float(system.observe("lid")["z"])

@@ -24,7 +24,8 @@ from typing import Any, Sequence
 import numpy as np
 
 from granrust.errors import SceneError
-from granrust.scenes._common import check_arrays, grain_radii, kernel_class, sphere_volume, tracking
+from granrust.scenes._common import (DEFAULT_OVERLAP_LIMIT, check_arrays, grain_radii, kernel_class,
+                                     settled_overlap_limit, sphere_volume, tracking)
 from granrust.scenes.drive import initial_displacement, resolve_drive
 from granrust.scenes.hexagonal import LAYOUTS, hexagonal_layer
 from granrust.scenes.packing import gaussian_velocities
@@ -226,6 +227,7 @@ def periodic_box(
     lo_xy, hi_xy = (-0.5 * lx, -0.5 * ly), (0.5 * lx, 0.5 * ly)
     bottom = lambda m: PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), params=params.wall, motion=m)  # noqa: E731
     preparation: dict[str, Any] = {}
+    settled_by_kernel = positions is None or lid_mass is not None
     if positions is None:
         z_top = sphere_volume(radii) / (INSERTION_FRACTION * lx * ly) + 2 * r_max
         region = BoxColumn(lo=(*lo_xy, 0.0), hi=(*hi_xy, z_top), shrink=(False, False, True), gap=(0.0, 0.0, 0.02 * r_max))
@@ -243,7 +245,9 @@ def periodic_box(
         system = System(positions, radii, contacts=params.grain, velocities=velocities, omegas=omegas,
                         densities=params.density, walls=[bottom(None)], dt=dt, material=material, threads=threads,
                         domain=((*lo_xy, -2 * r_max), (*hi_xy, grains_top + headroom)), periodic=periodic,
-                        convention=convention, lid=Lid(height=lid_height, mass=lid_mass, params=params.lid))
+                        convention=convention, lid=Lid(height=lid_height, mass=lid_mass, params=params.lid),
+                        max_initial_overlap=settled_overlap_limit(positions, radii, positions[:, 2] - radii,
+                                                                  box=(lx, ly, np.inf)))
         settled, ke = settle(system, threshold=ke_threshold(system.mass, radii), max_time=max_pour_time,
                              min_time=0.02)
         lid_height = float(system.observe("lid")["z"])
@@ -267,6 +271,9 @@ def periodic_box(
     system = System(positions, radii, contacts=params.grain, velocities=velocities, omegas=omegas,
                     densities=params.density, walls=walls, dt=dt, material=material, threads=threads,
                     domain=((*lo_xy, -2 * r_max), (*hi_xy, z_hi)), periodic=periodic, convention=convention,
+                    max_initial_overlap=(settled_overlap_limit(positions, radii, positions[:, 2] - shift - radii,
+                                                               box=(lx, ly, np.inf))
+                                         if settled_by_kernel else DEFAULT_OVERLAP_LIMIT),
                     **kwargs, **tracking(track, 0, (0.0, 0.0), track_walls))
     resolved["dt"] = system.resolved_dt
     observables = ["center_of_mass", "kinetic_energy", "coordination", "wall_force", "energy_balance"]

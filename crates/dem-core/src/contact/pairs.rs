@@ -56,36 +56,54 @@ pub fn pair_forces<T: Tangential, const ENERGY: bool>(
     dt: f64,
     implicit_dt: f64,
 ) {
-    let p = &*parts;
+    if domain.any_periodic() {
+        pass::<T, ENERGY, true>(parts, table, list, buffers, arm_factor, dt, implicit_dt);
+    } else {
+        pass::<T, ENERGY, false>(parts, table, list, buffers, arm_factor, dt, implicit_dt);
+    }
+    scatter::<T>(parts, buffers);
+}
+
+fn pass<T: Tangential, const ENERGY: bool, const PERIODIC: bool>(
+    parts: &Particles,
+    table: &PairTable,
+    list: &mut PairList,
+    buffers: &mut PairBuffers,
+    arm_factor: f64,
+    dt: f64,
+    implicit_dt: f64,
+) {
     buffers.chunks.resize_with(list.pairs.len().div_ceil(CHUNK), Vec::new);
+    let image = &list.image;
     list.pairs
         .par_chunks(CHUNK)
         .zip(list.shear.par_chunks_mut(CHUNK))
         .zip(buffers.chunks.par_iter_mut())
-        .for_each(|((pairs, shears), out)| {
+        .enumerate()
+        .for_each(|(c, ((pairs, shears), out))| {
             out.clear();
-            for (pair, shear) in pairs.iter().zip(shears.iter_mut()) {
-                if let Some(c) = evaluate::<T, ENERGY>(p, domain, table, pair, shear, arm_factor, dt, implicit_dt) {
-                    out.push(c);
+            for (k, (pair, shear)) in pairs.iter().zip(shears.iter_mut()).enumerate() {
+                let shift = if PERIODIC { image[c * CHUNK + k] } else { Vec3::zeros() };
+                if let Some(contact) = evaluate::<T, ENERGY, PERIODIC>(parts, table, pair, &shift, shear, arm_factor, dt, implicit_dt) {
+                    out.push(contact);
                 }
             }
         });
-    scatter::<T>(parts, buffers);
 }
 
 #[inline(always)]
-fn evaluate<T: Tangential, const ENERGY: bool>(
+fn evaluate<T: Tangential, const ENERGY: bool, const PERIODIC: bool>(
     p: &Particles,
-    domain: &Domain,
     table: &PairTable,
     pair: &[u32; 2],
+    shift: &Vec3,
     shear: &mut Vec3,
     arm_factor: f64,
     dt: f64,
     implicit_dt: f64,
 ) -> Option<PairContact> {
     let (i, j) = (pair[0] as usize, pair[1] as usize);
-    let d = domain.minimum_image(p.position[i] - p.position[j]);
+    let d = if PERIODIC { p.position[i] - p.position[j] + shift } else { p.position[i] - p.position[j] };
     let dist2 = d.norm_squared();
     let (ri, rj) = (p.radius[i], p.radius[j]);
     let sum = ri + rj;

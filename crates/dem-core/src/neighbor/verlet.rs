@@ -8,6 +8,20 @@ use super::cell_list::CellGrid;
 use crate::boundary::Domain;
 use crate::state::{Particles, Vec3, NO_BODY};
 
+/// Minimum-image shift of each pair at positions `x` (empty without periodic axes).
+fn periodic_images(pairs: &[[u32; 2]], x: &[Vec3], domain: &Domain) -> Vec<Vec3> {
+    if !domain.any_periodic() {
+        return Vec::new();
+    }
+    pairs
+        .iter()
+        .map(|p| {
+            let d = x[p[0] as usize] - x[p[1] as usize];
+            domain.minimum_image(d) - d
+        })
+        .collect()
+}
+
 /// Tangential histories keyed by the tags of the two grains, so that they survive
 /// rebuilds and re-sorting.
 pub type ShearMemory = HashMap<(u32, u32), Vec3>;
@@ -24,6 +38,11 @@ pub struct PairList {
     pub pairs: Vec<[u32; 2]>,
     /// Shear displacement of each pair (zero when not in contact).
     pub shear: Vec<Vec3>,
+    /// Periodic shift of each pair, `x_i - x_j + image[k]` being the minimum image: fixed
+    /// between builds (positions are wrapped at a build and move less than half a skin
+    /// until the next), so the pair pass needs no minimum-image arithmetic. Empty when no
+    /// axis is periodic.
+    pub image: Vec<Vec3>,
 }
 
 impl PairList {
@@ -67,7 +86,15 @@ impl PairList {
             .collect();
         let pairs: Vec<[u32; 2]> = rows.concat();
         let shear = vec![Vec3::zeros(); pairs.len()];
-        Self { pairs, shear }
+        let image = periodic_images(&pairs, &parts.position, domain);
+        Self { pairs, shear, image }
+    }
+
+    /// The list of a checkpoint: its pairs and histories, with the periodic shifts
+    /// recomputed from the positions of the last build (`reference`).
+    pub fn from_parts(pairs: Vec<[u32; 2]>, shear: Vec<Vec3>, reference: &[Vec3], domain: &Domain) -> Self {
+        let image = periodic_images(&pairs, reference, domain);
+        Self { pairs, shear, image }
     }
 
     /// Remember the non-zero histories by tag, oriented from the lower tag to the higher.
