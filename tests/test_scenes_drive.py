@@ -53,3 +53,13 @@ def test_noise_scene_records_the_gamma_definition():
     d = sc.resolved["drive"]
     assert d["kind"] == "noise" and d["band"] == [200.0, 400.0] and d["gamma"] == 25.0
     assert d["gamma_definition"].startswith("sqrt(2) rms(acceleration) / g")
+
+
+def test_noise_start_moves_grains_and_vane_with_the_container():
+    motion = NoiseMotion(gamma=39.8, seed=1)
+    u0 = initial_displacement(motion)
+    at_rest = vibrated_cylinder(300, vane="free", drive="static", seed=3, max_pour_time=0.5)
+    noisy = vibrated_cylinder(300, vane="free", drive=motion, seed=3, max_pour_time=0.5)
+    assert np.allclose(noisy.system.position, at_rest.system.position + (0.0, 0.0, u0), atol=1e-15, rtol=0)
+    a, b = at_rest.bodies[0], noisy.bodies[0]
+    assert b.centre[2] == pytest.approx(a.centre[2] + u0, abs=1e-15) and b.angle == a.angle

@@ -44,6 +44,10 @@ def test_vane_inertia_from_its_spin_up_under_a_constant_torque():
     # theta = T t^2 / (2 I) (velocity Verlet is exact for a constant acceleration)
     assert v["theta"] == pytest.approx(0.5 * torque * s.time**2 / GEOMETRY.inertia, rel=1e-9)
     assert scene.resolved["vane"]["torque"] == torque
+    # the kernel's body is the clump the scene describes
+    body = scene.bodies[0]
+    assert np.allclose(body.sphere_positions() - body.centre, GEOMETRY.offsets(body.angle), atol=1e-15)
+    assert body.inertia == pytest.approx(GEOMETRY.inertia, rel=1e-12)
 
 
 def axial_momentum(s, inertia: float) -> float:

@@ -13,7 +13,7 @@ from granrust.scenes.cylinder import LID_MASS, vibrated_cylinder
 from granrust.scenes.drive import resolve_drive
 from granrust.scenes.hexagonal import LAYOUTS, HexLayer, hexagonal_layer, mirror_x, vacancies
 from granrust.scenes.layer import periodic_box, quasi2d_layer
-from granrust.scenes.mesh import box_mesh, plane_mesh
+from granrust.scenes.mesh import box_mesh, cone_cylinder_mesh, plane_mesh, write_stl
 from granrust.scenes.packing import LatticePacking, fcc_box, gaussian_velocities
 from granrust.scenes.parameters import TABLE_A1, TABLE_A2, TABLE_A3, ThesisParameters
 from granrust.scenes.pouring import PourResult, pour, random_insertion
@@ -22,7 +22,8 @@ from granrust.scenes.vane import VaneGeometry
 
 __all__ = [
     "ConeCylinder", "HexLayer", "LAYOUTS", "LID_MASS", "LatticePacking", "PourResult", "Scene",
-    "TABLE_A1", "TABLE_A2", "TABLE_A3", "ThesisParameters", "VaneGeometry", "box_mesh", "fcc_box",
+    "TABLE_A1", "TABLE_A2", "TABLE_A3", "ThesisParameters", "VaneGeometry", "box_mesh", "cone_cylinder_mesh",
+    "fcc_box", "write_stl",
     "gaussian_velocities", "hexagonal_layer", "mirror_x", "periodic_box", "plane_mesh", "pour",
     "quasi2d_layer", "random_insertion", "resolve_drive", "vacancies", "vibrated_cylinder",
 ]

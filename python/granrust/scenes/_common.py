@@ -93,7 +93,8 @@ def settled_overlap_limit(positions: np.ndarray, radii: np.ndarray, wall_gaps: n
                           box: Sequence[float] | None = None) -> float:
     """The initial-overlap limit for rebuilding a system from a state the kernel settled:
     the default 2 %, or 1.25 times the deepest overlap present (grain pairs, minimum image
-    along the periodic axes of ``box``; ``wall_gaps`` the grains' gaps to the walls), so
+    along the periodic axes of ``box``; ``wall_gaps`` the gaps to the walls of the first
+    ``len(wall_gaps)`` spheres, the grains), so
     that the static overlaps of a compressed packing (soft grains under the lid) pass."""
     from scipy.spatial import cKDTree
 
@@ -114,9 +115,11 @@ def settled_overlap_limit(positions: np.ndarray, radii: np.ndarray, wall_gaps: n
         if len(pairs):
             d = q[pairs[:, 0]] - q[pairs[:, 1]]
             if box is not None:
-                d -= np.where(np.isfinite(period), period * np.round(d / np.where(np.isfinite(period), period, 1.0)), 0.0)
+                safe = np.where(np.isfinite(period), period, 1.0)
+                d -= np.where(np.isfinite(period), safe * np.round(d / safe), 0.0)
             delta = r[pairs[:, 0]] + r[pairs[:, 1]] - np.linalg.norm(d, axis=1)
             worst = max(worst, float(np.max(delta / np.minimum(r[pairs[:, 0]], r[pairs[:, 1]]))))
-    if wall_gaps is not None and len(p):
-        worst = max(worst, float(np.max(-np.asarray(wall_gaps) / r)))
+    gaps = np.asarray([] if wall_gaps is None else wall_gaps, dtype=np.float64)  # of the first len(gaps) spheres
+    if len(gaps):
+        worst = max(worst, float(np.max(-gaps / r[: len(gaps)])))
     return max(DEFAULT_OVERLAP_LIMIT, 1.25 * worst)

@@ -97,7 +97,10 @@ def vibrated_cylinder(
     by default). ``params`` defaults to table A.1, or table A.3 when the vane is driven
     or there is a lid (the set-up of chapter 6). ``positions`` (with optional
     ``velocities``/``omegas``) skips the pour (with a vane, ``vane_angle`` is then its
-    angle; a pour leaves the vane where the grains turned it, ``Scene.bodies[0].angle``). The container's walls come first in the
+    angle; a pour leaves the vane where the grains turned it, ``Scene.bodies[0].angle``).
+    The grains, the vane and the lid are placed relative to the container at rest and
+    moved with it to its displacement at t = 0 (zero for the sine; a random offset for
+    noise). The container's walls come first in the
     system's wall list: 0 cone (the bottom), 1 cylinder, 2 top plane if ``top``; the
     lid's plane follows (``Scene.lid_wall``). ``track`` names the observables that
     accumulate from the start ("collective_rotation", "energy_balance", "wall_force" of
@@ -197,6 +200,10 @@ def vibrated_cylinder(
     shift = initial_displacement(motion)
     positions = np.array(positions, dtype=np.float64)
     positions[:, 2] += shift
+    if geometry is not None:
+        # the initial configuration moves with the container's t = 0 displacement as a whole
+        vane_centre = (x0, y0, vane_centre[2] + shift)
+        resolved["vane"].update(centre=list(vane_centre), angle=vane_angle)
     bodies = [make_vane(vane, vane_angle)] if geometry is not None else []
     walls = container.walls(params.wall, tangential=tangential_walls, motion=motion, top=top)
     grains_top = float(np.max(positions[:, 2] + radii, initial=0.0))
@@ -211,7 +218,8 @@ def vibrated_cylinder(
         resolved["lid"] = {"mass": lid_mass, "height": lid_height + shift, "mass_source": "sec. 6.2",
                            "params_source": params.source.get("lid", params.name)}
     # a packing the kernel settled keeps its static overlaps (deep for soft grains under a lid)
-    limit = (settled_overlap_limit(positions, radii, container.clearance(positions - (0.0, 0.0, shift), radii))
+    limit = (settled_overlap_limit(*_with_bodies(positions, radii, bodies),
+                                   container.clearance(positions - (0.0, 0.0, shift), radii))
              if settled_by_kernel else DEFAULT_OVERLAP_LIMIT)
     system = System(positions, radii, contacts=params.grain, velocities=velocities, omegas=omegas,
                     densities=params.density, walls=walls, dt=dt, material=material, threads=threads,
@@ -239,6 +247,16 @@ def _domain(container: ConeCylinder, z_hi: float) -> tuple[tuple[float, float, f
     return (x0 - r, y0 - r, -0.1 * container.radius), (x0 + r, y0 + r, z_hi)
 
 
+def _with_bodies(positions: np.ndarray, radii: np.ndarray, bodies: list) -> tuple[np.ndarray, np.ndarray]:
+    """Grains and the bodies' spheres together (for the overlap check)."""
+    p, r = [np.asarray(positions, dtype=np.float64)], [np.asarray(radii, dtype=np.float64)]
+    for body in bodies:
+        x = body.sphere_positions()
+        p.append(x)
+        r.append(np.full(len(x), body.sphere_radius))
+    return np.concatenate(p), np.concatenate(r)
+
+
 def _settle_lid(positions: np.ndarray, velocities: np.ndarray, omegas: np.ndarray, radii: np.ndarray,
                 container: ConeCylinder, params: ThesisParameters, mass: float, dt: float | None,
                 material: tuple[float, float], threads: int, max_time: float, convention: str,
@@ -254,7 +272,8 @@ def _settle_lid(positions: np.ndarray, velocities: np.ndarray, omegas: np.ndarra
     system = System(positions, radii, contacts=params.grain, velocities=velocities, omegas=omegas,
                     densities=params.density, walls=container.walls(params.wall, tangential=tangential), dt=dt,
                     material=material, threads=threads, domain=_domain(container, height + container.height),
-                    max_initial_overlap=settled_overlap_limit(positions, radii, container.clearance(positions, radii)),
+                    max_initial_overlap=settled_overlap_limit(*_with_bodies(positions, radii, bodies),
+                                                              container.clearance(positions, radii)),
                     **kwargs)
     threshold = ke_threshold(system.mass, radii)
     settled, ke = settle(system, threshold=threshold, max_time=max_time, min_time=0.02)

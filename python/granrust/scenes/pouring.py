@@ -11,10 +11,11 @@ or ``max_time`` of simulated time has passed. For the thesis grains (d = 4 mm, 0
 the threshold is 1.05e-9 J per grain, a velocity scale sqrt(2e-4 g d) = 2.8 mm/s: the
 kinetic energy that would lift a grain by 1e-4 d = 0.4 um, below the static contact
 overlap under one grain's weight (about 1 um), so that the grains are at rest on the
-scale of their own contact deformation; measured on a 2600-grain pour, the free surface
-stops moving (to 0.1 um) before this level is reached, and the energy then decays by
-several more decades only slowly (creep of the contact network). The whole pour is
-reproducible from ``seed`` (the kernel is deterministic for any thread count).
+scale of their own contact deformation. Measured on 2600-grain pours: the highest grain
+stops moving (to 0.1 mm) at a mean energy of about 1e-9 J, reached 0.30 s after the
+insertion (22,000 steps, 7-9 s on one core); the energy then decays by four more decades
+only slowly (creep of the contact network), over seconds. The whole pour is reproducible
+from ``seed`` (the kernel is deterministic for any thread count).
 """
 from __future__ import annotations
 
