@@ -36,17 +36,27 @@ def test_bottom_of_a_periodic_box_carries_grains_and_lid():
     scene = periodic_box(300, drive="static", size=(0.03, 0.03), lid=True, seed=4, track=["wall_force"])
     s = scene.system
     weight = (float(np.sum(s.mass)) + LID_MASS) * G
-    force, z0, z1 = mean_bottom_force(scene)
+    kn = scene.resolved["parameters"]["wall"]["kn"]
+    z0 = s.observe("lid")["z"]
+    # The lid's slow residual bounce on the column (its contacts are damped with the grains'
+    # mass) modulates the bottom force by a few %: average over 20000 steps (0.27 s).
+    observed, hertz = [], []
+    for _ in range(100):
+        s.run(200)
+        f = s.observe("wall_force", wall=scene.bottom_wall)
+        observed.append(f["normal"][2] + f["tangential"][2])
+        # independent of the observable: the grains' Hertz forces from their overlaps with
+        # the plate (plane z = 0, static)
+        p, r = s.position, s.radius
+        delta = np.clip(r - p[:, 2], 0.0, None)
+        hertz.append(float(np.sum(kn * np.sqrt(r * delta) * delta)))
+    z1 = s.observe("lid")["z"]
     # the force on the wall is minus the force on the grains: report its magnitude
-    assert abs(force) == pytest.approx(weight, rel=0.01)
-    assert z1 == pytest.approx(z0, abs=0.01 * 4e-3)   # the lid rests (creeps < 1 % of d in 27 ms)
+    assert abs(np.mean(observed)) == pytest.approx(weight, rel=0.01)
+    assert z1 == pytest.approx(z0, abs=0.01 * 4e-3)   # the lid rests (moves < 1 % of d in 0.27 s)
     top = float(np.max(s.position[:, 2] + s.radius))
     assert z1 == pytest.approx(top, abs=0.2e-3)                       # on the grains
-    # independent of the observable: the grains' Hertz forces from their overlaps with the plate
-    p, r = s.position, s.radius
-    delta = np.clip(r - p[:, 2], 0.0, None)
-    hertz = float(np.sum(scene.resolved["parameters"]["wall"]["kn"] * np.sqrt(r * delta) * delta))
-    assert hertz == pytest.approx(weight, rel=0.02)
+    assert np.mean(hertz) == pytest.approx(weight, rel=0.02)
 
 
 @pytest.mark.parametrize("tangential", [True, False])

@@ -24,24 +24,27 @@ pub enum Fault {
 
 /// `force` holds contact forces only; gravity enters the kicks directly.
 ///
-/// First half kick and drift of free grains (bodies move their own members).
+/// First half kick and drift of free grains (bodies move their own members). The forces
+/// and torques are used up here and left at zero for the next evaluation to add into.
 pub fn kick_drift(parts: &mut Particles, reference: &[Vec3], domain: &Domain, gravity: &Vec3, dt: f64) -> DriftReport {
     let half = 0.5 * dt;
-    let Particles { position, velocity, omega, radius, mass, body, force, torque, .. } = parts;
-    let (radius, mass, body, force, torque) = (&*radius, &*mass, &*body, &*force, &*torque);
+    let Particles { position, velocity, omega, inv_mass, inv_inertia, body, force, torque, .. } = parts;
+    let (inv_mass, inv_inertia, body) = (&*inv_mass, &*inv_inertia, &*body);
     let (max_displacement2, first_bad) = position
         .par_iter_mut()
         .zip(velocity.par_iter_mut())
         .zip(omega.par_iter_mut())
+        .zip(force.par_iter_mut().zip(torque.par_iter_mut()))
         .enumerate()
         .with_min_len(MIN_LEN)
-        .map(|(i, ((x, v), w))| {
+        .map(|(i, (((x, v), w), (f, t)))| {
             if body[i] == NO_BODY {
-                let inv_m = 1.0 / mass[i];
-                *v += (force[i] * inv_m + gravity) * half;
-                *w += torque[i] * (half * inv_m / (0.4 * radius[i] * radius[i]));
+                *v += (*f * inv_mass[i] + gravity) * half;
+                *w += *t * (half * inv_inertia[i]);
                 *x += *v * dt;
             }
+            *f = Vec3::zeros();
+            *t = Vec3::zeros();
             let bad = if !(x[0].is_finite() && x[1].is_finite() && x[2].is_finite()) {
                 Some((i, Fault::NonFinite))
             } else {
@@ -64,8 +67,8 @@ fn first_of<T>(a: Option<(usize, T)>, b: Option<(usize, T)>) -> Option<(usize, T
 /// Second half kick of free grains; returns the first particle whose force or torque is not finite.
 pub fn kick(parts: &mut Particles, gravity: &Vec3, dt: f64) -> Option<usize> {
     let half = 0.5 * dt;
-    let Particles { velocity, omega, radius, mass, body, force, torque, .. } = parts;
-    let (radius, mass, body, force, torque) = (&*radius, &*mass, &*body, &*force, &*torque);
+    let Particles { velocity, omega, inv_mass, inv_inertia, body, force, torque, .. } = parts;
+    let (inv_mass, inv_inertia, body, force, torque) = (&*inv_mass, &*inv_inertia, &*body, &*force, &*torque);
     velocity
         .par_iter_mut()
         .zip(omega.par_iter_mut())
@@ -73,9 +76,8 @@ pub fn kick(parts: &mut Particles, gravity: &Vec3, dt: f64) -> Option<usize> {
         .with_min_len(MIN_LEN)
         .filter_map(|(i, (v, w))| {
             if body[i] == NO_BODY {
-                let inv_m = 1.0 / mass[i];
-                *v += (force[i] * inv_m + gravity) * half;
-                *w += torque[i] * (half * inv_m / (0.4 * radius[i] * radius[i]));
+                *v += (force[i] * inv_mass[i] + gravity) * half;
+                *w += torque[i] * (half * inv_inertia[i]);
             }
             let finite = force[i].iter().chain(torque[i].iter()).all(|c| c.is_finite());
             (!finite).then_some(i)

@@ -19,6 +19,9 @@ pub struct Particles {
     pub image: Vec<[i32; 3]>,
     pub radius: Vec<f64>,
     pub mass: Vec<f64>,
+    /// 1/m and 1/I, kept so that the kicks multiply instead of divide.
+    pub inv_mass: Vec<f64>,
+    pub inv_inertia: Vec<f64>,
     pub species: Vec<u16>,
     /// Rigid body the particle belongs to, `u32::MAX` for free grains.
     pub body: Vec<u32>,
@@ -56,10 +59,18 @@ impl Particles {
         apply(&mut self.image, order);
         apply(&mut self.radius, order);
         apply(&mut self.mass, order);
+        apply(&mut self.inv_mass, order);
+        apply(&mut self.inv_inertia, order);
         apply(&mut self.species, order);
         apply(&mut self.body, order);
         apply(&mut self.force, order);
         apply(&mut self.torque, order);
+    }
+
+    /// Recompute 1/m and 1/I from the masses and radii.
+    pub fn update_inverses(&mut self) {
+        self.inv_mass = self.mass.iter().map(|m| 1.0 / m).collect();
+        self.inv_inertia = (0..self.len()).map(|i| 1.0 / self.inertia(i)).collect();
     }
 
     /// Internal slot of each tag: `slot_of_tag()[tag] = i`.

@@ -157,6 +157,7 @@ impl System {
         let mut parts = parts;
         let n = parts.len();
         let clumps = build_clumps(&cfg, &mut parts)?;
+        parts.update_inverses();
         let lid = build_lid(&cfg)?;
         let mut recorded = vec![false; cfg.walls.len()];
         if let Some(l) = &lid {
@@ -673,6 +674,8 @@ fn validate_particles(cfg: &SystemConfig) -> Result<Particles> {
         mass: cfg.mass.clone(),
         species: cfg.species.clone(),
         body: vec![NO_BODY; n],
+        inv_mass: Vec::new(),
+        inv_inertia: Vec::new(),
         force: vec![Vec3::zeros(); n],
         torque: vec![Vec3::zeros(); n],
     })

@@ -42,10 +42,12 @@ impl PairBuffers {
     }
 }
 
-/// Contact forces of all pairs in `list` into `parts.force`/`parts.torque` (overwritten).
-/// `arm_factor` places the contact point at `R - arm_factor delta` (0.5: the middle of
-/// the overlap; 0: LAMMPS' legacy surface rule). `dt` is the shear increment time (zero during set-up, as LAMMPS does, so that a first
-/// evaluation leaves the history alone); `implicit_dt` see [`hertz_mindlin`].
+/// Contact forces of all pairs in `list` added to `parts.force`/`parts.torque` (which the
+/// integrator leaves at zero). `arm_factor` places the contact point at
+/// `R - arm_factor delta` (0.5: the middle of the overlap; 0: LAMMPS' legacy surface rule).
+/// `dt` is the shear increment time (zero during set-up, as LAMMPS does, so that a first
+/// evaluation leaves the history alone); `implicit_dt` see [`hertz_mindlin`]. Periodic
+/// systems add each pair's stored image shift; others skip it at compile time.
 pub fn pair_forces<T: Tangential, const ENERGY: bool>(
     parts: &mut Particles,
     domain: &Domain,
@@ -74,21 +76,23 @@ fn pass<T: Tangential, const ENERGY: bool, const PERIODIC: bool>(
     implicit_dt: f64,
 ) {
     buffers.chunks.resize_with(list.pairs.len().div_ceil(CHUNK), Vec::new);
-    let image = &list.image;
-    list.pairs
-        .par_chunks(CHUNK)
-        .zip(list.shear.par_chunks_mut(CHUNK))
-        .zip(buffers.chunks.par_iter_mut())
-        .enumerate()
-        .for_each(|(c, ((pairs, shears), out))| {
+    let PairList { pairs, shear, image } = list;
+    let work = pairs.par_chunks(CHUNK).zip(shear.par_chunks_mut(CHUNK)).zip(buffers.chunks.par_iter_mut());
+    if PERIODIC {
+        work.zip(image.par_chunks(CHUNK)).for_each(|(((pairs, shears), out), shifts)| {
             out.clear();
-            for (k, (pair, shear)) in pairs.iter().zip(shears.iter_mut()).enumerate() {
-                let shift = if PERIODIC { image[c * CHUNK + k] } else { Vec3::zeros() };
-                if let Some(contact) = evaluate::<T, ENERGY, PERIODIC>(parts, table, pair, &shift, shear, arm_factor, dt, implicit_dt) {
-                    out.push(contact);
-                }
+            for ((pair, shear), shift) in pairs.iter().zip(shears.iter_mut()).zip(shifts) {
+                out.extend(evaluate::<T, ENERGY, true>(parts, table, pair, shift, shear, arm_factor, dt, implicit_dt));
             }
         });
+    } else {
+        work.for_each(|((pairs, shears), out)| {
+            out.clear();
+            for (pair, shear) in pairs.iter().zip(shears.iter_mut()) {
+                out.extend(evaluate::<T, ENERGY, false>(parts, table, pair, &Vec3::zeros(), shear, arm_factor, dt, implicit_dt));
+            }
+        });
+    }
 }
 
 #[inline(always)]
@@ -131,12 +135,8 @@ fn evaluate<T: Tangential, const ENERGY: bool, const PERIODIC: bool>(
     Some(PairContact { i: pair[0], j: pair[1], force: out.force, torque: [out.torque_i, out.torque_j], dissipated: out.dissipated })
 }
 
-/// Add the contacts to the particles in pair order.
+/// Add the contacts to the particles in pair order (onto forces the kick left at zero).
 fn scatter<T: Tangential>(parts: &mut Particles, buffers: &PairBuffers) {
-    parts.force.fill(Vec3::zeros());
-    if T::ACTIVE {
-        parts.torque.fill(Vec3::zeros());
-    }
     for c in buffers.contacts() {
         let (i, j) = (c.i as usize, c.j as usize);
         parts.force[i] += c.force;

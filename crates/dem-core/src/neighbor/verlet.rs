@@ -118,7 +118,15 @@ impl PairList {
         if memory.is_empty() {
             return;
         }
-        for (p, s) in self.pairs.iter().zip(self.shear.iter_mut()) {
+        for (k, (p, s)) in self.pairs.iter().zip(self.shear.iter_mut()).enumerate() {
+            // Only touching pairs can carry a history: a pair that separated has its history
+            // cleared at the next force evaluation anyway, so the look-up is skipped.
+            let (i, j) = (p[0] as usize, p[1] as usize);
+            let d = parts.position[i] - parts.position[j] + self.image.get(k).copied().unwrap_or_else(Vec3::zeros);
+            let reach = parts.radius[i] + parts.radius[j];
+            if d.norm_squared() >= reach * reach {
+                continue;
+            }
             let (ti, tj) = (parts.tag[p[0] as usize], parts.tag[p[1] as usize]);
             if let Some(v) = memory.get(&key(ti, tj)) {
                 *s = if ti < tj { *v } else { -*v };
