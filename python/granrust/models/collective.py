@@ -11,6 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ModelError
+from .errors import non_negative as _non_negative
+from .errors import positive as _positive
 from .ou import OUProcess
 
 __all__ = [
@@ -22,20 +24,6 @@ __all__ = [
 ]
 
 _TWO_PI = 2.0 * np.pi
-
-
-def _positive(name: str, value: float) -> float:
-    value = float(value)
-    if not (value > 0 and np.isfinite(value)):
-        raise ModelError(f"{name} must be positive and finite, got {value}")
-    return value
-
-
-def _non_negative(name: str, value: float) -> float:
-    value = float(value)
-    if not (value >= 0 and np.isfinite(value)):
-        raise ModelError(f"{name} must be non-negative and finite, got {value}")
-    return value
 
 
 def itinerant_oscillator(I: float, gamma: float, k: float, T: float,

@@ -4,6 +4,8 @@ Every error is a :class:`ValueError` subclass whose message names the offending 
 """
 from __future__ import annotations
 
+import math
+
 __all__ = ["ModelError", "UnstableDriftError", "FitError"]
 
 
@@ -18,3 +20,19 @@ class UnstableDriftError(ModelError):
 
 class FitError(ModelError):
     """A fit could not be set up from the data given (too few points, non-positive spectrum...)."""
+
+
+def positive(name: str, value: float) -> float:
+    """``value`` as a float, or a ModelError naming ``name`` unless it is finite and > 0."""
+    value = float(value)
+    if not (value > 0 and math.isfinite(value)):
+        raise ModelError(f"{name} must be positive and finite, got {value}")
+    return value
+
+
+def non_negative(name: str, value: float) -> float:
+    """``value`` as a float, or a ModelError naming ``name`` unless it is finite and >= 0."""
+    value = float(value)
+    if not (value >= 0 and math.isfinite(value)):
+        raise ModelError(f"{name} must be non-negative and finite, got {value}")
+    return value

@@ -11,6 +11,8 @@ from typing import Sequence
 import numpy as np
 
 from .errors import ModelError
+from .errors import non_negative as _non_negative
+from .errors import positive as _positive
 from .ou import OUProcess
 
 __all__ = [
@@ -23,20 +25,6 @@ __all__ = [
     "two_variable_entropy_production",
     "fdr_response",
 ]
-
-
-def _positive(name: str, value: float) -> float:
-    value = float(value)
-    if not (value > 0 and np.isfinite(value)):
-        raise ModelError(f"{name} must be positive and finite, got {value}")
-    return value
-
-
-def _non_negative(name: str, value: float) -> float:
-    value = float(value)
-    if not (value >= 0 and np.isfinite(value)):
-        raise ModelError(f"{name} must be non-negative and finite, got {value}")
-    return value
 
 
 def langevin(M: float, gamma: float, T: float, dim: int = 1) -> OUProcess:

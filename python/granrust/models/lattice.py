@@ -25,6 +25,8 @@ import scipy.linalg as sla
 from scipy.optimize import brentq
 
 from .errors import ModelError
+from .errors import non_negative as _non_negative
+from .errors import positive as _positive
 from .ou import OUProcess, SeedLike, as_rng, stationary_covariance
 
 __all__ = [
@@ -36,20 +38,6 @@ __all__ = [
     "lattice_correlation_length",
     "harmonic_lattice",
 ]
-
-
-def _positive(name: str, value: float) -> float:
-    value = float(value)
-    if not (value > 0 and np.isfinite(value)):
-        raise ModelError(f"{name} must be positive and finite, got {value}")
-    return value
-
-
-def _non_negative(name: str, value: float) -> float:
-    value = float(value)
-    if not (value >= 0 and np.isfinite(value)):
-        raise ModelError(f"{name} must be non-negative and finite, got {value}")
-    return value
 
 
 def lattice_correlation_length(alpha: float) -> float:
