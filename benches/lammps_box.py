@@ -105,6 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", type=int, default=2000)
     parser.add_argument("--threads", type=int, default=1, help="granrust threads (LAMMPS runs on one MPI rank)")
     parser.add_argument("--sigma", type=float, default=0.5, help="initial velocity spread, m/s")
+    parser.add_argument("--phi", type=float, default=0.6, help="volume fraction of the FCC start (0.6; up to 0.74)")
     parser.add_argument("--mu", type=float, default=STEEL_STEEL.mu, help="friction coefficient (table A.1: 0.5)")
     parser.add_argument("--convention", choices=["lammps", "granrust"], default="lammps",
                         help="granrust's contact convention: 'lammps' runs LAMMPS' legacy rules (same physics)")
@@ -113,7 +114,7 @@ def main(argv: list[str] | None = None) -> int:
     PARAMS = dataclasses.replace(STEEL_STEEL, mu=args.mu)
     CONVENTION = args.convention
 
-    packing = fcc_box(args.cells, RADIUS, 0.6)
+    packing = fcc_box(args.cells, RADIUS, args.phi)
     vel = gaussian_velocities(len(packing.positions), args.sigma, seed=1)
     print(f"box: {len(packing.positions)} grains, phi = {packing.volume_fraction:.3f}, "
           f"L = {packing.box[0] * 1e3:.2f} mm, {args.steps} steps of {DT} s")
