@@ -62,8 +62,9 @@ impl Domain {
         )
     }
 
-    /// First non-periodic axis along which `x` lies outside the box.
+    /// First non-periodic axis along which `x` lies outside the box (a NaN is outside).
     #[inline]
+    #[allow(clippy::nonminimal_bool)] // written as "not inside" so that NaN counts as outside
     pub fn escaped_axis(&self, x: &Vec3) -> Option<usize> {
         (0..3).find(|&a| !self.periodic[a] && !(x[a] >= self.lo[a] && x[a] <= self.hi[a]))
     }

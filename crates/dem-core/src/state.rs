@@ -5,6 +5,7 @@
 //! gave). Everything the user sees is returned in tag order.
 
 use nalgebra::Vector3;
+use rayon::prelude::*;
 
 pub type Vec3 = Vector3<f64>;
 
@@ -48,9 +49,9 @@ impl Particles {
 
     /// Apply the permutation `order` (new slot k holds old slot order[k]) to every array.
     pub fn permute(&mut self, order: &[usize]) {
-        fn apply<T: Copy>(v: &mut Vec<T>, order: &[usize]) {
+        fn apply<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[usize]) {
             let old = std::mem::take(v);
-            *v = order.iter().map(|&k| old[k]).collect();
+            *v = order.par_iter().map(|&k| old[k]).collect();
         }
         apply(&mut self.tag, order);
         apply(&mut self.position, order);

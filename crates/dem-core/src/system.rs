@@ -2,6 +2,7 @@
 
 use std::time::Instant;
 
+use rayon::prelude::*;
 use rayon::ThreadPool;
 
 use crate::boundary::Domain;
@@ -466,16 +467,23 @@ impl System {
     /// the tangential histories over by tag.
     fn rebuild_neighbours(&mut self) {
         let memory = self.list.remember(&self.parts);
-        for (x, img) in self.parts.position.iter_mut().zip(self.parts.image.iter_mut()) {
-            self.domain.wrap(x, img);
-        }
-        let cells: Vec<usize> = self.parts.position.iter().map(|x| self.grid.cell_of(x)).collect();
+        let (domain, grid) = (&self.domain, &self.grid);
+        let cells: Vec<usize> = self
+            .parts
+            .position
+            .par_iter_mut()
+            .zip(self.parts.image.par_iter_mut())
+            .map(|(x, img)| {
+                domain.wrap(x, img);
+                grid.cell_of(x)
+            })
+            .collect();
         let (order, cell_start) = counting_sort(&cells, self.grid.n_cells());
         if order.iter().enumerate().any(|(k, &o)| k != o) {
             self.parts.permute(&order);
             for shear in &mut self.wall_shear {
                 let old = std::mem::take(shear);
-                *shear = order.iter().map(|&k| old[k]).collect();
+                *shear = order.par_iter().map(|&k| old[k]).collect();
             }
         }
         let Self { parts, domain, grid, skin, pool, .. } = self;

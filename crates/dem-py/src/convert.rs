@@ -112,10 +112,7 @@ pub fn wall_from_dict(index: usize, d: &Bound<'_, PyAny>) -> PyResult<Wall> {
             let triangles = tri
                 .rows()
                 .into_iter()
-                .map(|r| {
-                    let idx = [r[0], r[1], r[2]].map(|k| u32::try_from(k).unwrap_or(u32::MAX));
-                    idx
-                })
+                .map(|r| [r[0], r[1], r[2]].map(|k| u32::try_from(k).unwrap_or(u32::MAX)))
                 .collect();
             Shape::Mesh(Mesh::new(&vertices, triangles).map_err(crate::errors::to_py)?)
         }
@@ -156,7 +153,7 @@ pub fn drive_from_dict(d: &Bound<'_, PyAny>, dt: f64, t0: f64) -> PyResult<Drive
     if !(direction.norm() > 0.0) {
         return Err(scene_error("drive.direction must be a non-zero vector"));
     }
-    finite("drive.direction", &direction.as_slice().to_vec())?;
+    finite("drive.direction", direction.as_slice())?;
     match kind.as_str() {
         "sine" => Ok(Drive::Sine {
             amplitude: get(d, "amplitude", owner)?,

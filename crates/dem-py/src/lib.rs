@@ -14,6 +14,8 @@ use dem_core::{Convention, Domain, RebuildPolicy, System, SystemConfig, Vec3};
 use convert::{clump_from_dict, drive_from_dict, pair_table, tracking_from_dict, snapshot_from_dict, snapshot_to_dict, vec3_rows, vectors_to_array, wall_from_dict};
 use errors::to_py;
 
+type Array1<'py> = Bound<'py, PyArray1<f64>>;
+
 /// Steps run between two checks for Ctrl-C.
 const SIGNAL_CHUNK: u64 = 2000;
 
@@ -191,7 +193,7 @@ impl PySystem {
         self.inner.potential_energy()
     }
     /// (linear, orbital angular, spin angular) momentum about the origin.
-    fn momentum<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+    fn momentum<'py>(&self, py: Python<'py>) -> (Array1<'py>, Array1<'py>, Array1<'py>) {
         let m = self.inner.momentum();
         let a = |v: Vec3| v.as_slice().to_vec().into_pyarray(py);
         (a(m.linear), a(m.orbital), a(m.spin))

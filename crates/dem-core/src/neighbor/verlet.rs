@@ -14,7 +14,7 @@ fn periodic_images(pairs: &[[u32; 2]], x: &[Vec3], domain: &Domain) -> Vec<Vec3>
         return Vec::new();
     }
     pairs
-        .iter()
+        .par_iter()
         .map(|p| {
             let d = x[p[0] as usize] - x[p[1] as usize];
             domain.minimum_image(d) - d
@@ -118,19 +118,20 @@ impl PairList {
         if memory.is_empty() {
             return;
         }
-        for (k, (p, s)) in self.pairs.iter().zip(self.shear.iter_mut()).enumerate() {
+        let image = &self.image;
+        self.pairs.par_iter().zip(self.shear.par_iter_mut()).enumerate().for_each(|(k, (p, s))| {
             // Only touching pairs can carry a history: a pair that separated has its history
             // cleared at the next force evaluation anyway, so the look-up is skipped.
             let (i, j) = (p[0] as usize, p[1] as usize);
-            let d = parts.position[i] - parts.position[j] + self.image.get(k).copied().unwrap_or_else(Vec3::zeros);
+            let d = parts.position[i] - parts.position[j] + image.get(k).copied().unwrap_or_else(Vec3::zeros);
             let reach = parts.radius[i] + parts.radius[j];
             if d.norm_squared() >= reach * reach {
-                continue;
+                return;
             }
-            let (ti, tj) = (parts.tag[p[0] as usize], parts.tag[p[1] as usize]);
+            let (ti, tj) = (parts.tag[i], parts.tag[j]);
             if let Some(v) = memory.get(&key(ti, tj)) {
                 *s = if ti < tj { *v } else { -*v };
             }
-        }
+        });
     }
 }

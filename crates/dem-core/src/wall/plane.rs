@@ -22,6 +22,6 @@ impl Surface for Plane {
     #[inline(always)]
     fn contact(&self, centre: &Vec3, radius: f64) -> Option<(Vec3, f64)> {
         let d = (centre - self.point).dot(&self.normal);
-        (d < radius).then(|| (self.normal, radius - d))
+        (d < radius).then_some((self.normal, radius - d))
     }
 }
