@@ -1,0 +1,35 @@
+"""The type stub of the binding (python/granrust/_core.pyi) names exactly what the compiled
+module provides, so editors and type checkers see the real API."""
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import granrust
+from granrust import _core
+
+STUB = Path(granrust.__file__).with_name("_core.pyi")
+
+
+def _stub_names() -> tuple[set[str], set[str]]:
+    tree = ast.parse(STUB.read_text())
+    module, system = set(), set()
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef):
+            module.add(node.name)
+        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            module.add(node.target.id)
+        elif isinstance(node, ast.ClassDef) and node.name == "System":
+            for item in node.body:
+                if isinstance(item, ast.FunctionDef) and not item.name.startswith("__"):
+                    system.add(item.name)
+                elif isinstance(item, ast.AnnAssign) and isinstance(item.target, ast.Name):
+                    system.add(item.target.id)
+    return module, system
+
+
+def test_stub_matches_the_compiled_module() -> None:
+    module, system = _stub_names()
+    assert {n for n in module if not hasattr(_core, n)} == set()
+    runtime = {n for n in dir(_core.System) if not n.startswith("_")}
+    assert system == runtime
