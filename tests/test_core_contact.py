@@ -85,9 +85,9 @@ def test_pair_damped_restitution_and_contact_time(v):
 
 
 #: e tolerance at t_ray/50 per impact speed. The issue's 0.02 % is for e ~ 0.5-0.8, i.e.
-#: impacts up to about 1 m/s; at 5 m/s (e = 0.45) the error converges more slowly (order
-#: about 1.1 between t_ray/5 and t_ray/50, from the non-smooth sqrt(delta) onset of the
-#: damping force) and is -2.3e-4 at t_ray/50: that case is held to 0.05 %.
+#: impacts up to about 1 m/s; at 5 m/s (e = 0.45) the error is still pre-asymptotic at
+#: t_ray/50 (-2.3e-4; then -5.5e-5 at t_ray/100 and -5.4e-6 at t_ray/200, measured): that
+#: case is held to 0.05 % (issue 2 stays open on this point).
 WALL_FINE_TOLERANCE = {0.1: 2e-4, 1.0: 2e-4, 5.0: 5e-4}
 
 
