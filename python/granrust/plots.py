@@ -44,6 +44,18 @@ def _save(fig: Figure, path: PathType) -> Figure:
     return fig
 
 
+def _finish(fig: Figure, ax: Axes, xlabel: str, ylabel: str, title: str | None, path: PathType,
+            legend: bool = True) -> Figure:
+    """Axis labels, legend and title, then save: the common end of every plot."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if legend:
+        ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title)
+    return _save(fig, path)
+
+
 def _series(series: Mapping[str, XY] | XY, name: str) -> list[tuple[str, np.ndarray, np.ndarray]]:
     if not isinstance(series, Mapping):
         series = {"": series}
@@ -124,15 +136,8 @@ def plot_msd(
         ref = ya * (grid / ta) ** s
         ax.loglog(grid, ref, ":", color="0.45", lw=1.2, label=_power_label("t", s))
     _draw_models(ax, model, (lo, hi), True)
-    ymin = min(float(np.min(_positive(x, y)[1])) for _, x, y in data if _positive(x, y)[1].size)
-    ymax = max(float(np.max(_positive(x, y)[1])) for _, x, y in data if _positive(x, y)[1].size)
-    ax.set_ylim(ymin / 3.0, ymax * 3.0)
-    ax.set_xlabel(f"lag t [{time_unit}]")
-    ax.set_ylabel(ylabel or f"MSD [{unit}²]")
-    ax.legend(fontsize=8)
-    if title:
-        ax.set_title(title)
-    return _save(fig, path)
+    ax.set_ylim(min(float(y.min()) for _, y in shown) / 3.0, max(float(y.max()) for _, y in shown) * 3.0)
+    return _finish(fig, ax, f"lag t [{time_unit}]", ylabel or f"MSD [{unit}²]", title, path)
 
 
 def plot_psd(
@@ -173,12 +178,7 @@ def plot_psd(
         ax.loglog(grid, first[1][-1] * (grid / first[0][-1]) ** reference_slope, ":", color="0.45",
                   lw=1.2, label=_power_label("f", reference_slope))
     _draw_models(ax, model, (lo, hi), True)
-    ax.set_xlabel("frequency f [Hz]")
-    ax.set_ylabel(ylabel or f"S(f) [{unit}² s⁻¹]")
-    ax.legend(fontsize=8)
-    if title:
-        ax.set_title(title)
-    return _save(fig, path)
+    return _finish(fig, ax, "frequency f [Hz]", ylabel or f"S(f) [{unit}² s⁻¹]", title, path)
 
 
 def plot_local_slope(
@@ -193,13 +193,8 @@ def plot_local_slope(
         ax.semilogx(t[ok], a[ok], "o-", ms=3, lw=1, label=label or None)
     for level in (0.0, 1.0, 2.0):
         ax.axhline(level, color="0.6", lw=0.8, ls=":")
-    ax.set_xlabel(f"lag t [{time_unit}]")
-    ax.set_ylabel("local slope d log MSD / d log t [1]")
-    if any(label for label, _, _ in data):
-        ax.legend(fontsize=8)
-    if title:
-        ax.set_title(title)
-    return _save(fig, path)
+    return _finish(fig, ax, f"lag t [{time_unit}]", "local slope d log MSD / d log t [1]", title, path,
+                   legend=any(label for label, _, _ in data))
 
 
 def plot_angle_scatter(
@@ -223,12 +218,7 @@ def plot_angle_scatter(
     ax.plot(tc[sl], th[sl], ".", ms=2, alpha=0.6, label=label)
     lim = [float(min(th.min(), tc.min())), float(max(th.max(), tc.max()))]
     ax.plot(lim, lim, "k--", lw=1, label="θ = Θ_c")
-    ax.set_xlabel("collective angle Θ_c [rad]")
-    ax.set_ylabel("vane angle θ [rad]")
-    ax.legend(fontsize=8)
-    if title:
-        ax.set_title(title)
-    return _save(fig, path)
+    return _finish(fig, ax, "collective angle Θ_c [rad]", "vane angle θ [rad]", title, path)
 
 
 def plot_trajectories(
@@ -258,12 +248,7 @@ def plot_trajectories(
         else:
             lines = ax.plot(t[sl], ya.reshape(t.size, -1)[sl], lw=0.6, alpha=0.5)
             lines[0].set_label(label)
-    ax.set_xlabel(f"time t [{time_unit}]")
-    ax.set_ylabel(ylabel)
-    ax.legend(fontsize=8)
-    if title:
-        ax.set_title(title)
-    return _save(fig, path)
+    return _finish(fig, ax, f"time t [{time_unit}]", ylabel, title, path)
 
 
 def plot_xy_trajectories(
@@ -309,9 +294,4 @@ def plot_binned_scatter(
         ax.plot(vm, -slopes.gamma_minus * vm, "b--", label=f"γ- = {slopes.gamma_minus:.3g}")
     ax.axhline(0.0, color="0.7", lw=0.8)
     ax.axvline(0.0, color="0.7", lw=0.8)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.legend(fontsize=8)
-    if title:
-        ax.set_title(title)
-    return _save(fig, path)
+    return _finish(fig, ax, xlabel, ylabel, title, path)
