@@ -118,9 +118,10 @@ def pair_impact(v: float, gamma_n: float, dt_fraction: float):
     return measure_impact(s, overlap, sep, v)
 
 
-def wall_impact(v: float, gamma_n: float, dt_fraction: float):
-    """A steel sphere hitting a plane wall (wall parameters of appendix A) at speed v."""
-    gap = 0.05 * R
+def wall_impact(v: float, gamma_n: float, dt_fraction: float, gap: float = 0.05 * R,
+                edge_correction: bool = True):
+    """A steel sphere hitting a plane wall (wall parameters of appendix A) at speed v from
+    ``gap`` above it."""
     pos = np.array([[0.0, 0.0, R + gap]])
     vel = np.array([[0.0, 0.0, -v]])
     wall = PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0),
@@ -128,7 +129,7 @@ def wall_impact(v: float, gamma_n: float, dt_fraction: float):
     # The time step follows from the steel-steel material (t_ray of the grain), as in a scene.
     s = System(pos, R, contacts=ContactParams(kn=KN_SS), velocities=vel, densities=RHO,
                walls=[wall], gravity=(0.0, 0.0, 0.0), dt_fraction=dt_fraction,
-               domain=((-0.01, -0.01, -0.01), (0.01, 0.01, 0.03)))
+               domain=((-0.01, -0.01, -0.01), (0.01, 0.01, 0.03)), edge_correction=edge_correction)
 
     def overlap(sys):
         return R - sys.position[0, 2]

@@ -22,11 +22,13 @@ CHUNK = 50
 CLOUD_CONTACT = ContactParams(kn=153e6, kt=190e6, gamma_n=3.1e6, gamma_t=9.3e3, mu=0.5)
 
 
-def cloud() -> System:
+def cloud(edge_correction: bool = True) -> System:
     """256 frictional steel grains (CLOUD_CONTACT: damping, friction mu = 0.5),
     radii 1.6-2.4 mm, random non-overlapping positions in a ball (volume fraction ~0.2),
     converging velocities plus noise, a bulk drift and random spins; no walls, no gravity.
-    The cloud is off the origin so that the orbital part about the origin is non-trivial."""
+    The cloud is off the origin so that the orbital part about the origin is non-trivial.
+    ``edge_correction=False`` leaves out the impulse correction of contacts that begin or end
+    within a step, for the force reconstruction below (it models the plain contact law)."""
     rng = np.random.default_rng(7)
     radii = R * rng.uniform(0.8, 1.2, N_CLOUD)
     # Jittered cubic lattice (spacing 2.7 R, jitter +-0.1 R: no overlaps), the N_CLOUD
@@ -40,7 +42,8 @@ def cloud() -> System:
     vel = -2.0 * pos / ball + rng.normal(0, 0.1, pos.shape) + np.array([0.05, -0.02, 0.03])
     omega = rng.normal(0, 100.0, pos.shape)
     return System(pos + centre, radii, contacts=CLOUD_CONTACT, velocities=vel, omegas=omega, densities=RHO,
-                  gravity=(0.0, 0.0, 0.0), domain=((-0.3, -0.3, -0.3), (0.3, 0.3, 0.3)))
+                  gravity=(0.0, 0.0, 0.0), domain=((-0.3, -0.3, -0.3), (0.3, 0.3, 0.3)),
+                  edge_correction=edge_correction)
 
 
 def tangential_forces(s: System):
@@ -95,8 +98,8 @@ def tangential_forces(s: System):
 
 
 @functools.lru_cache(maxsize=None)
-def cloud_run():
-    s = cloud()
+def cloud_run(edge_correction: bool = True):
+    s = cloud(edge_correction)
     mass, rad = s.mass, s.radius
     inertia = 0.4 * mass * rad**2
 
@@ -137,7 +140,7 @@ def test_cloud_conserves_linear_and_angular_momentum():
 def test_tangential_force_at_radius_would_break_angular_momentum():
     """From the recorded contacts: the R_i rule adds a torque -sum delta n x f_t; its angular
     impulse over a single step already exceeds the 1e-12 tolerance of the test above."""
-    s, _, _, imbalance, (_, l_scale), _ = cloud_run()
+    s, _, _, imbalance, (_, l_scale), _ = cloud_run(edge_correction=False)
     assert imbalance, "no dense sample to analyse"
     for torque, resid, deficit, ftmax in imbalance:
         per_step = torque * s.resolved_dt / l_scale
@@ -154,9 +157,11 @@ ENERGY_STEPS = 100_000
 SAMPLES = 200
 #: m/s per component: the speed of grains in the bulk of the thesis' dense vibrated packings
 #: (the plate itself moves at A 2 pi f = Gamma g / (2 pi f) = 0.31 m/s at Gamma = 40, 200 Hz).
-#: The per-collision energy error of velocity Verlet grows with the impact speed (at
-#: 0.1 m/s the same box drifts 1.6e-3 over 1e5 steps, at 0.05 m/s it stays below 1e-3).
-SIGMA_V = 0.05
+#: The per-collision energy error grows with the impact speed. Measured max drift over 1e5
+#: steps at t_ray/5: 2.1e-4 (0.05 m/s), 4.6e-4 (0.1 m/s), 8.8e-4 (0.3 m/s); without the
+#: edge correction of contacts that begin or end inside a step, 7.6e-4 already at 0.05 m/s
+#: and 1.6e-3 at 0.1 m/s.
+SIGMA_V = 0.1
 
 
 def dense_box(fraction: float) -> System:

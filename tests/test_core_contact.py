@@ -16,6 +16,7 @@ from __future__ import annotations
 import functools
 import math
 
+import numpy as np
 import pytest
 
 from helpers_core import (GN_SS, GN_SW, KN_SS, KN_SW, MASS, R, hertz_constant_exact,
@@ -84,22 +85,15 @@ def test_pair_damped_restitution_and_contact_time(v):
         assert abs(tc / t_ref - 1) < tol_t
 
 
-#: e tolerance at t_ray/50 per impact speed. The issue's 0.02 % is for e ~ 0.5-0.8, i.e.
-#: impacts up to about 1 m/s; at 5 m/s (e = 0.45) the error is still pre-asymptotic at
-#: t_ray/50 (-2.3e-4; then -5.5e-5 at t_ray/100 and -5.4e-6 at t_ray/200, measured): that
-#: case is held to 0.05 % (issue 2 stays open on this point).
-WALL_FINE_TOLERANCE = {0.1: 2e-4, 1.0: 2e-4, 5.0: 5e-4}
-
-
 @pytest.mark.parametrize("v", SPEEDS)
 def test_wall_damped_restitution_and_contact_time(v):
     """Wall kn = 617e5 Pa, gamma_n = 1.2e7 (s m)^-1 (e ~ 0.45-0.7): e within 0.5 % at
-    t_ray/5 and 0.02 % at t_ray/50 (0.05 % at 5 m/s); t_c within 1 % and 0.2 % (ODE reference)."""
+    t_ray/5 and 0.02 % at t_ray/50; t_c within 1 % and 0.2 % (ODE reference)."""
     e_ref, t_ref = reference("wall", v, GN_SW)
     print(f"\nwall v={v}: e_ref = {e_ref:.6f}, t_ref = {t_ref:.6e} s")
     assert 0.4 < e_ref < 0.8
     failures = []
-    for fraction, tol_e, tol_t in ((0.2, 5e-3, 0.01), (0.02, WALL_FINE_TOLERANCE[v], 0.002)):
+    for fraction, tol_e, tol_t in ((0.2, 5e-3, 0.01), (0.02, 2e-4, 0.002)):
         e, tc = wall(v, GN_SW, fraction)
         rel_e, rel_t = e / e_ref - 1, tc / t_ref - 1
         print(f"  dt=t_ray*{fraction}: e rel. error {rel_e:+.2e} (tol {tol_e:.0e}), "
@@ -113,8 +107,9 @@ def test_wall_damped_restitution_and_contact_time(v):
 
 @pytest.mark.parametrize("kind", ["pair", "wall"])
 def test_damped_impact_convergence(kind):
-    """Errors at t_ray/5, /10, /20, /50 with the observed order; the error at t_ray/50 must
-    be at least 4x smaller than at t_ray/5 (convergence towards the ODE solution)."""
+    """Errors at t_ray/5, /10, /20, /50 with the observed order. With the edge correction
+    (contacts that begin or end inside a step) the impact is second order: the observed
+    order from t_ray/5 to t_ray/50 must be at least 1.8 for e and t_c."""
     gamma_n = GN_SS if kind == "pair" else GN_SW
     run = pair if kind == "pair" else wall
     print(f"\n{kind}: errors vs ODE reference (e: absolute; t_c: relative)")
@@ -125,5 +120,23 @@ def test_damped_impact_convergence(kind):
         order_e = math.log(errs[0][0] / errs[-1][0]) / math.log(FRACTIONS[0] / FRACTIONS[-1])
         order_t = math.log(errs[0][1] / errs[-1][1]) / math.log(FRACTIONS[0] / FRACTIONS[-1])
         print(f"  v={v}: {row}  | order e {order_e:.2f}, order t_c {order_t:.2f}")
-        assert errs[-1][1] < errs[0][1] / 4
-        assert errs[-1][0] < errs[0][0] / 4 or errs[-1][0] < 1e-6
+        assert order_t > 1.8
+        assert order_e > 1.8 or errs[-1][0] < 1e-8
+
+
+def test_edge_correction_makes_restitution_independent_of_the_onset_phase():
+    """Where the contact begins on the step grid (set by the initial gap) changes the plain
+    velocity-Verlet restitution by an error of order dt^(3/2) of either sign; with the
+    edge correction the error is the smooth second-order one, the same for every phase.
+    Wall impact at 5 m/s, t_ray/50, twelve gaps 0.05-0.056 R (ODE reference)."""
+    v = 5.0
+    e_ref, _ = reference("wall", v, GN_SW)
+    gaps = 0.05 * R * (1 + 0.01 * np.arange(12))
+    spread = {}
+    for edge in (True, False):
+        errors = np.array([wall_impact(v, GN_SW, 0.02, gap=g, edge_correction=edge)[0] / e_ref - 1 for g in gaps])
+        spread[edge] = (np.abs(errors).max(), errors.std())
+        print(f"\nedge correction {edge}: max |e/e_ref - 1| {spread[edge][0]:.2e}, spread over phases {spread[edge][1]:.2e}")
+    assert spread[True][0] < 1e-5
+    assert spread[True][1] < 1e-6
+    assert spread[False][1] > 30 * spread[True][1]   # the phase dependence is real without it

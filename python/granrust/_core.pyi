@@ -36,6 +36,7 @@ class System:
         rebuild_every_step: bool = False,
         start_time: float = 0.0,
         lammps_legacy: bool = False,
+        edge_correction: bool = True,
     ) -> None: ...
     def run(self, steps: int) -> None: ...
     n: int

@@ -350,6 +350,13 @@ class System:
     (which breaks conservation of angular momentum, thesis sec. 2.2.1) and the shear history
     projected onto the tangent plane after its increment instead of turned with its length
     kept. ``force`` holds contact forces only; gravity enters the integrator directly.
+
+    ``edge_correction`` (default: on for ``convention="granrust"``, off for ``"lammps"``)
+    corrects the impulse of contacts that begin or end inside a time step: velocity Verlet
+    integrates the ``sqrt(delta)`` onset of the Hertz force with an error of order
+    ``dt^(3/2)`` that depends on where the onset falls on the step grid; the correction
+    (a Hurwitz-zeta term, ``dem-core`` module ``contact::edge``) removes it, which makes
+    damped impacts second order and their restitution smooth in ``dt``.
     """
 
     positions: np.ndarray
@@ -373,6 +380,7 @@ class System:
     rebuild: str = "auto"
     clip_attraction: bool = False
     convention: str = "granrust"
+    edge_correction: bool | None = None
     bodies: Sequence[Vane] = ()
     lid: Lid | None = None
     axis: tuple[float, float] = (0.0, 0.0)
@@ -423,6 +431,7 @@ class System:
             tuple(map(float, self.gravity)), lo, hi, tuple(map(bool, self.periodic)), self.resolved_dt,
             skin=self.skin, threads=self.threads, max_initial_overlap=self.max_initial_overlap,
             rebuild_every_step=self.rebuild == "always", lammps_legacy=self.convention == "lammps",
+            edge_correction=self.convention == "granrust" if self.edge_correction is None else bool(self.edge_correction),
         )
 
     def _add_bodies(self, pos, vel, omg, radii, masses, species, table):

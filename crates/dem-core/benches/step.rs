@@ -61,6 +61,7 @@ fn dense_box(cells: usize, threads: usize) -> System {
         max_initial_overlap: 0.02,
         rebuild: RebuildPolicy::Auto,
         convention: Convention::Granrust,
+        edge_correction: true,
         start_time: 0.0,
     })
     .unwrap()

@@ -9,10 +9,12 @@ use crate::state::{Particles, Vec3, NO_BODY};
 const MIN_LEN: usize = 1024;
 
 /// What the drift pass saw: the largest squared displacement since the last neighbour
-/// build, and the first particle that is not finite or left the domain.
+/// build, the largest squared drift speed of this step, and the first particle that is
+/// not finite or left the domain.
 #[derive(Debug, Clone, Copy)]
 pub struct DriftReport {
     pub max_displacement2: f64,
+    pub max_speed2: f64,
     pub bad: Option<(usize, Fault)>,
 }
 
@@ -30,7 +32,7 @@ pub fn kick_drift(parts: &mut Particles, reference: &[Vec3], domain: &Domain, gr
     let half = 0.5 * dt;
     let Particles { position, velocity, omega, inv_mass, inv_inertia, body, force, torque, .. } = parts;
     let (inv_mass, inv_inertia, body) = (&*inv_mass, &*inv_inertia, &*body);
-    let (max_displacement2, first_bad) = position
+    let (max_displacement2, max_speed2, first_bad) = position
         .par_iter_mut()
         .zip(velocity.par_iter_mut())
         .zip(omega.par_iter_mut())
@@ -50,10 +52,10 @@ pub fn kick_drift(parts: &mut Particles, reference: &[Vec3], domain: &Domain, gr
             } else {
                 domain.escaped_axis(x).map(|axis| (i, Fault::Escaped { axis }))
             };
-            ((*x - reference[i]).norm_squared(), bad)
+            ((*x - reference[i]).norm_squared(), v.norm_squared(), bad)
         })
-        .reduce(|| (0.0, None), |a, b| (a.0.max(b.0), first_of(a.1, b.1)));
-    DriftReport { max_displacement2, bad: first_bad }
+        .reduce(|| (0.0, 0.0, None), |a, b| (a.0.max(b.0), a.1.max(b.1), first_of(a.2, b.2)));
+    DriftReport { max_displacement2, max_speed2, bad: first_bad }
 }
 
 fn first_of<T>(a: Option<(usize, T)>, b: Option<(usize, T)>) -> Option<(usize, T)> {

@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use rayon::ThreadPool;
 
 use crate::boundary::Domain;
-use crate::contact::{pair_forces, MindlinHistory, MindlinProjected, NoFriction, PairBuffers};
+use crate::contact::{pair_forces, MindlinHistory, MindlinProjected, NoFriction, PairBuffers, StepRule};
 use crate::error::{require_positive, DemError, Result};
 use crate::integrate::{self, Fault};
 use crate::neighbor::{CellGrid, PairList};
@@ -77,6 +77,10 @@ pub struct SystemConfig {
     pub max_initial_overlap: f64,
     pub rebuild: RebuildPolicy,
     pub convention: Convention,
+    /// Correct the impulse of contacts that begin or end within a step (the trapezoid
+    /// error of the sqrt-onset of the Hertz force, see `contact::edge`); off reproduces
+    /// LAMMPS' plain velocity Verlet.
+    pub edge_correction: bool,
     /// Per-step accumulations to keep (collective angle, energy balance, wall forces).
     pub tracking: Tracking,
     /// Time at step 0.
@@ -120,6 +124,7 @@ pub struct System {
     buffers: PairBuffers,
     friction: bool,
     convention: Convention,
+    edge_correction: bool,
     rebuild: RebuildPolicy,
     pub(crate) builds: u64,
     stable_dt: f64,
@@ -201,6 +206,7 @@ impl System {
             buffers: PairBuffers::default(),
             friction,
             convention: cfg.convention,
+            edge_correction: cfg.edge_correction,
             rebuild: cfg.rebuild,
             builds: 0,
             stable_dt,
@@ -215,7 +221,7 @@ impl System {
         if cfg.tracking.energy {
             system.trackers.energy = Some(EnergyTracker::default());
         }
-        system.compute_forces(0.0);
+        system.compute_forces(0.0, None);
         system.update_bodies(None);
         system.start_tracking(&cfg.tracking);
         Ok(system)
@@ -388,7 +394,9 @@ impl System {
         }
         let rebuilt = Instant::now();
         self.times.neighbour += (rebuilt - drifted).as_secs_f64();
-        self.compute_forces(dt);
+        // Two grains close or part by at most twice the fastest drift of this step.
+        let reach = self.edge_correction.then(|| 2.0 * report.max_speed2.sqrt() * dt);
+        self.compute_forces(dt, reach);
         let forced = Instant::now();
         let kicked = integrate::kick(&mut self.parts, &self.gravity, dt);
         self.update_bodies(Some(dt));
@@ -418,8 +426,9 @@ impl System {
     }
 
     /// Forces and torques at the current positions and time; `shear_dt` is the time over
-    /// which tangential histories are incremented (0 at set-up).
-    fn compute_forces(&mut self, shear_dt: f64) {
+    /// which tangential histories are incremented (0 at set-up), `edge_reach` that of
+    /// [`StepRule`].
+    fn compute_forces(&mut self, shear_dt: f64, edge_reach: Option<f64>) {
         let energy = self.trackers.energy.is_some();
         let n = self.parts.len();
         let Self {
@@ -430,14 +439,15 @@ impl System {
         // set-up the velocities are already those of the current time.
         let implicit = if *convention == Convention::Granrust { 0.5 * shear_dt } else { 0.0 };
         let arm = if *convention == Convention::Granrust { 0.5 } else { 0.0 };
+        let rule = StepRule { dt: shear_dt, implicit_dt: implicit, edge_reach };
         pool.install(|| {
             let start = Instant::now();
             macro_rules! pairs {
                 ($t:ty) => {
                     if energy {
-                        pair_forces::<$t, true>(parts, domain, table, list, buffers, arm, shear_dt, implicit)
+                        pair_forces::<$t, true>(parts, domain, table, list, buffers, arm, &rule)
                     } else {
-                        pair_forces::<$t, false>(parts, domain, table, list, buffers, arm, shear_dt, implicit)
+                        pair_forces::<$t, false>(parts, domain, table, list, buffers, arm, &rule)
                     }
                 };
             }
@@ -457,7 +467,7 @@ impl System {
                 } else {
                     None
                 };
-                wall_forces(wall, motion, parts, &mut wall_shear[w], record, shear_dt, implicit);
+                wall_forces(wall, motion, parts, &mut wall_shear[w], record, &rule);
             }
             times.walls += paired.elapsed().as_secs_f64();
         });

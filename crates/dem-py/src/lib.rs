@@ -28,7 +28,7 @@ struct PySystem {
 #[pymethods]
 impl PySystem {
     #[new]
-    #[pyo3(signature = (position, velocity, omega, radius, mass, species, pair_params, clip_attraction, walls, drive, bodies, lid, track, gravity, lo, hi, periodic, dt, skin=None, threads=0, max_initial_overlap=dem_core::DEFAULT_MAX_INITIAL_OVERLAP, rebuild_every_step=false, start_time=0.0, lammps_legacy=false))]
+    #[pyo3(signature = (position, velocity, omega, radius, mass, species, pair_params, clip_attraction, walls, drive, bodies, lid, track, gravity, lo, hi, periodic, dt, skin=None, threads=0, max_initial_overlap=dem_core::DEFAULT_MAX_INITIAL_OVERLAP, rebuild_every_step=false, start_time=0.0, lammps_legacy=false, edge_correction=true))]
     fn new(
         position: PyReadonlyArray2<'_, f64>,
         velocity: PyReadonlyArray2<'_, f64>,
@@ -54,6 +54,7 @@ impl PySystem {
         rebuild_every_step: bool,
         start_time: f64,
         lammps_legacy: bool,
+        edge_correction: bool,
     ) -> PyResult<Self> {
         let species: Vec<u16> = species
             .as_array()
@@ -85,6 +86,7 @@ impl PySystem {
             max_initial_overlap,
             rebuild: if rebuild_every_step { RebuildPolicy::EveryStep } else { RebuildPolicy::Auto },
             convention: if lammps_legacy { Convention::LammpsLegacy } else { Convention::Granrust },
+            edge_correction,
             start_time,
         };
         Ok(Self { inner: System::new(cfg).map_err(to_py)? })

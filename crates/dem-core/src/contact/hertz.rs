@@ -33,7 +33,7 @@ pub struct Kinematics {
 
 /// Force on i and torques on i and j (the force on j is `-force`), and, when the energy
 /// balance is tracked, the energy the contact dissipated during the step.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct ContactOutput {
     pub force: Vec3,
     pub torque_i: Vec3,

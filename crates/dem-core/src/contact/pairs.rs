@@ -5,7 +5,7 @@
 
 use rayon::prelude::*;
 
-use super::{hertz_mindlin, ContactGeometry, Kinematics, Tangential};
+use super::{add_edge, hertz_mindlin, ContactGeometry, ContactOutput, Kinematics, StepRule, Tangential};
 use crate::boundary::Domain;
 use crate::neighbor::PairList;
 use crate::species::PairTable;
@@ -45,9 +45,8 @@ impl PairBuffers {
 /// Contact forces of all pairs in `list` added to `parts.force`/`parts.torque` (which the
 /// integrator leaves at zero). `arm_factor` places the contact point at
 /// `R - arm_factor delta` (0.5: the middle of the overlap; 0: LAMMPS' legacy surface rule).
-/// `dt` is the shear increment time (zero during set-up, as LAMMPS does, so that a first
-/// evaluation leaves the history alone); `implicit_dt` see [`hertz_mindlin`]. Periodic
-/// systems add each pair's stored image shift; others skip it at compile time.
+/// Periodic systems add each pair's stored image shift, and the edge correction looks at
+/// pairs that just parted; others skip that work at compile time.
 pub fn pair_forces<T: Tangential, const ENERGY: bool>(
     parts: &mut Particles,
     domain: &Domain,
@@ -55,68 +54,72 @@ pub fn pair_forces<T: Tangential, const ENERGY: bool>(
     list: &mut PairList,
     buffers: &mut PairBuffers,
     arm_factor: f64,
-    dt: f64,
-    implicit_dt: f64,
+    rule: &StepRule,
 ) {
-    if domain.any_periodic() {
-        pass::<T, ENERGY, true>(parts, table, list, buffers, arm_factor, dt, implicit_dt);
-    } else {
-        pass::<T, ENERGY, false>(parts, table, list, buffers, arm_factor, dt, implicit_dt);
+    let reach = rule.edge_reach.unwrap_or(0.0);
+    match (domain.any_periodic(), rule.edge_reach.is_some()) {
+        (true, true) => pass::<T, ENERGY, true, true>(parts, table, list, buffers, arm_factor, rule, reach),
+        (true, false) => pass::<T, ENERGY, true, false>(parts, table, list, buffers, arm_factor, rule, reach),
+        (false, true) => pass::<T, ENERGY, false, true>(parts, table, list, buffers, arm_factor, rule, reach),
+        (false, false) => pass::<T, ENERGY, false, false>(parts, table, list, buffers, arm_factor, rule, reach),
     }
     scatter::<T>(parts, buffers);
 }
 
-fn pass<T: Tangential, const ENERGY: bool, const PERIODIC: bool>(
+fn pass<T: Tangential, const ENERGY: bool, const PERIODIC: bool, const EDGE: bool>(
     parts: &Particles,
     table: &PairTable,
     list: &mut PairList,
     buffers: &mut PairBuffers,
     arm_factor: f64,
-    dt: f64,
-    implicit_dt: f64,
+    rule: &StepRule,
+    reach: f64,
 ) {
     buffers.chunks.resize_with(list.pairs.len().div_ceil(CHUNK), Vec::new);
     let PairList { pairs, shear, image } = list;
+    let rules = (arm_factor, rule, reach);
     let work = pairs.par_chunks(CHUNK).zip(shear.par_chunks_mut(CHUNK)).zip(buffers.chunks.par_iter_mut());
     if PERIODIC {
         work.zip(image.par_chunks(CHUNK)).for_each(|(((pairs, shears), out), shifts)| {
             out.clear();
             for ((pair, shear), shift) in pairs.iter().zip(shears.iter_mut()).zip(shifts) {
-                out.extend(evaluate::<T, ENERGY, true>(parts, table, pair, shift, shear, arm_factor, dt, implicit_dt));
+                out.extend(evaluate::<T, ENERGY, true, EDGE>(parts, table, pair, shift, shear, rules));
             }
         });
     } else {
         work.for_each(|((pairs, shears), out)| {
             out.clear();
             for (pair, shear) in pairs.iter().zip(shears.iter_mut()) {
-                out.extend(evaluate::<T, ENERGY, false>(parts, table, pair, &Vec3::zeros(), shear, arm_factor, dt, implicit_dt));
+                out.extend(evaluate::<T, ENERGY, false, EDGE>(parts, table, pair, &Vec3::zeros(), shear, rules));
             }
         });
     }
 }
 
 #[inline(always)]
-fn evaluate<T: Tangential, const ENERGY: bool, const PERIODIC: bool>(
+fn evaluate<T: Tangential, const ENERGY: bool, const PERIODIC: bool, const EDGE: bool>(
     p: &Particles,
     table: &PairTable,
     pair: &[u32; 2],
     shift: &Vec3,
     shear: &mut Vec3,
-    arm_factor: f64,
-    dt: f64,
-    implicit_dt: f64,
+    (arm_factor, rule, reach): (f64, &StepRule, f64),
 ) -> Option<PairContact> {
     let (i, j) = (pair[0] as usize, pair[1] as usize);
     let d = if PERIODIC { p.position[i] - p.position[j] + shift } else { p.position[i] - p.position[j] };
     let dist2 = d.norm_squared();
     let (ri, rj) = (p.radius[i], p.radius[j]);
     let sum = ri + rj;
-    if dist2 >= sum * sum {
+    let touching = dist2 < sum * sum;
+    if !touching {
         // Separated: the contact's history ends (written only if there was one).
         if T::ACTIVE && *shear != Vec3::zeros() {
             *shear = Vec3::zeros();
         }
-        return None;
+        let near = sum + reach;
+        if !EDGE || dist2 >= near * near {
+            return None;
+        }
     }
     let dist = dist2.sqrt();
     let delta = sum - dist;
@@ -131,7 +134,18 @@ fn evaluate<T: Tangential, const ENERGY: bool, const PERIODIC: bool>(
     };
     let kin = Kinematics { v_i: p.velocity[i], omega_i: p.omega[i], v_j: p.velocity[j], omega_j: p.omega[j] };
     let params = table.get(p.species[i] as usize, p.species[j] as usize);
-    let out = hertz_mindlin::<T, ENERGY>(params, &geometry, &kin, shear, dt, implicit_dt);
+    let mut out = if touching {
+        hertz_mindlin::<T, ENERGY>(params, &geometry, &kin, shear, rule.dt, rule.implicit_dt)
+    } else {
+        ContactOutput::default()
+    };
+    if EDGE {
+        let vn = (kin.v_i - kin.v_j).dot(&geometry.normal);
+        add_edge::<ENERGY>(&mut out, params, geometry.reff, geometry.meff, &geometry.normal, delta, vn, rule.dt);
+        if !touching && out.force == Vec3::zeros() {
+            return None;
+        }
+    }
     Some(PairContact { i: pair[0], j: pair[1], force: out.force, torque: [out.torque_i, out.torque_j], dissipated: out.dissipated })
 }
 

@@ -4,7 +4,9 @@
 use rayon::prelude::*;
 
 use super::{Shape, Surface, Wall};
-use crate::contact::{hertz_mindlin, ContactGeometry, ContactOutput, Kinematics, MindlinHistory, NoFriction, Tangential};
+use crate::contact::{
+    add_edge, hertz_mindlin, ContactGeometry, ContactOutput, Kinematics, MindlinHistory, NoFriction, StepRule, Tangential,
+};
 use crate::state::{Particles, Vec3};
 
 const MIN_LEN: usize = 512;
@@ -27,17 +29,24 @@ pub fn wall_forces(
     parts: &mut Particles,
     shear: &mut [Vec3],
     record: Option<WallRecord<'_>>,
-    dt: f64,
-    implicit_dt: f64,
+    rule: &StepRule,
 ) {
     let friction = wall.has_friction();
+    // The wall's own speed adds to how far a grain and the surface can part in a step.
+    let reach = rule.edge_reach.map(|r| r + motion.1.norm() * rule.dt);
     macro_rules! dispatch {
+        ($s:expr, $t:ty, $edge:literal) => {
+            match record {
+                None => pass::<_, $t, $edge>(wall, $s, motion, parts, shear, rule, reach.unwrap_or(0.0)),
+                Some(r) => pass_recorded::<_, $t, $edge>(wall, $s, motion, parts, shear, r, rule, reach.unwrap_or(0.0)),
+            }
+        };
         ($s:expr) => {
-            match (friction, record) {
-                (true, None) => pass::<_, MindlinHistory>(wall, $s, motion, parts, shear, dt, implicit_dt),
-                (false, None) => pass::<_, NoFriction>(wall, $s, motion, parts, shear, dt, implicit_dt),
-                (true, Some(r)) => pass_recorded::<_, MindlinHistory>(wall, $s, motion, parts, shear, r, dt, implicit_dt),
-                (false, Some(r)) => pass_recorded::<_, NoFriction>(wall, $s, motion, parts, shear, r, dt, implicit_dt),
+            match (friction, reach.is_some()) {
+                (true, true) => dispatch!($s, MindlinHistory, true),
+                (true, false) => dispatch!($s, MindlinHistory, false),
+                (false, true) => dispatch!($s, NoFriction, true),
+                (false, false) => dispatch!($s, NoFriction, false),
             }
         };
     }
@@ -50,38 +59,51 @@ pub fn wall_forces(
 }
 
 /// The contact of grain `i` with the wall: its normal and the kernel's output, or `None`
-/// (then the grain's history with this wall ends).
+/// (then the grain's history with this wall ends). With `EDGE`, a grain that left the
+/// surface during the step (within `reach` of it) gets the release correction.
 #[inline(always)]
-fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool>(
+fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool, const EDGE: bool>(
     wall: &Wall,
     surface: &S,
     (offset, wall_velocity): (Vec3, Vec3),
     p: (&Vec3, &Vec3, &Vec3, f64, f64),
     shear: &mut Vec3,
-    dt: f64,
-    implicit_dt: f64,
+    rule: &StepRule,
+    reach: f64,
 ) -> Option<(Vec3, ContactOutput)> {
     let (position, velocity, omega, r, mass) = p;
-    let Some((normal, delta)) = surface.contact(&(position - offset), r) else {
-        if T::ACTIVE {
-            *shear = Vec3::zeros();
-        }
-        return None;
-    };
-    let arm_i = r - wall.arm.overlap_factor() * delta;
-    let geometry = ContactGeometry { normal, delta, reff: r, meff: mass, arm_i, arm_j: 0.0 };
+    // Every surface's overlap is linear in the radius: asking with `r + reach` finds the
+    // grains up to `reach` away, with the same normal.
+    let probe = if EDGE { r + reach } else { r };
+    let found = surface.contact(&(position - offset), probe).map(|(n, d)| (n, d - (probe - r)));
+    let touching = matches!(found, Some((_, delta)) if delta > 0.0);
+    if T::ACTIVE && !touching {
+        *shear = Vec3::zeros();
+    }
+    let (normal, delta) = found?;
     let kin = Kinematics { v_i: *velocity, omega_i: *omega, v_j: wall_velocity, omega_j: Vec3::zeros() };
-    Some((normal, hertz_mindlin::<T, ENERGY>(&wall.params, &geometry, &kin, shear, dt, implicit_dt)))
+    let mut out = if touching {
+        let arm_i = r - wall.arm.overlap_factor() * delta;
+        let geometry = ContactGeometry { normal, delta, reff: r, meff: mass, arm_i, arm_j: 0.0 };
+        hertz_mindlin::<T, ENERGY>(&wall.params, &geometry, &kin, shear, rule.dt, rule.implicit_dt)
+    } else {
+        ContactOutput::default()
+    };
+    if EDGE {
+        let vn = (velocity - wall_velocity).dot(&normal);
+        add_edge::<ENERGY>(&mut out, &wall.params, r, mass, &normal, delta, vn, rule.dt);
+    }
+    (touching || out.force != Vec3::zeros()).then_some((normal, out))
 }
 
-fn pass<S: Surface, T: Tangential>(
+fn pass<S: Surface, T: Tangential, const EDGE: bool>(
     wall: &Wall,
     surface: &S,
     motion: (Vec3, Vec3),
     parts: &mut Particles,
     shear: &mut [Vec3],
-    dt: f64,
-    implicit_dt: f64,
+    rule: &StepRule,
+    reach: f64,
 ) {
     let Particles { position, velocity, omega, radius, mass, force, torque, .. } = parts;
     force
@@ -92,7 +114,7 @@ fn pass<S: Surface, T: Tangential>(
         .with_min_len(MIN_LEN)
         .for_each(|(i, ((f, tq), s))| {
             let grain = (&position[i], &velocity[i], &omega[i], radius[i], mass[i]);
-            if let Some((_, out)) = grain_contact::<S, T, false>(wall, surface, motion, grain, s, dt, implicit_dt) {
+            if let Some((_, out)) = grain_contact::<S, T, false, EDGE>(wall, surface, motion, grain, s, rule, reach) {
                 *f += out.force;
                 if T::ACTIVE {
                     *tq += out.torque_i;
@@ -103,15 +125,16 @@ fn pass<S: Surface, T: Tangential>(
 
 /// The same pass, also writing each grain's normal and tangential force and the energy its
 /// contact dissipated (for the lid, the wall_force observable and the energy balance).
-fn pass_recorded<S: Surface, T: Tangential>(
+#[allow(clippy::too_many_arguments)]
+fn pass_recorded<S: Surface, T: Tangential, const EDGE: bool>(
     wall: &Wall,
     surface: &S,
     motion: (Vec3, Vec3),
     parts: &mut Particles,
     shear: &mut [Vec3],
     record: WallRecord<'_>,
-    dt: f64,
-    implicit_dt: f64,
+    rule: &StepRule,
+    reach: f64,
 ) {
     let Particles { position, velocity, omega, radius, mass, force, torque, .. } = parts;
     force
@@ -123,7 +146,7 @@ fn pass_recorded<S: Surface, T: Tangential>(
         .with_min_len(MIN_LEN)
         .for_each(|(i, (((f, tq), s), (rec, diss)))| {
             let grain = (&position[i], &velocity[i], &omega[i], radius[i], mass[i]);
-            (*rec, *diss) = match grain_contact::<S, T, true>(wall, surface, motion, grain, s, dt, implicit_dt) {
+            (*rec, *diss) = match grain_contact::<S, T, true, EDGE>(wall, surface, motion, grain, s, rule, reach) {
                 Some((normal, out)) => {
                     *f += out.force;
                     if T::ACTIVE {

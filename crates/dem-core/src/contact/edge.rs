@@ -1,0 +1,149 @@
+//! Contacts that begin or end inside a time step.
+//!
+//! Velocity Verlet changes the momentum of a contact by `dt * sum_k F(t_k)`: the trapezoid
+//! rule on the step grid. That rule is second order for smooth forces, but a Hertz contact
+//! switches on and off with a singular time dependence: after onset at `t0`, with approach
+//! speed `u`, `delta = u (t - t0)`, so the damping `meff gamma_n sqrt(Reff delta) u` grows
+//! like `(t - t0)^(1/2)` and the elastic force like `(t - t0)^(3/2)`. For such a term
+//! `A (t - t0)^p` whose first grid point lies `sigma dt` after the onset, the trapezoid sum
+//! exceeds the integral by `A dt^(p+1) zeta(-p, sigma)` (Hurwitz zeta; Navot's extension of
+//! Euler–Maclaurin), an error of order `dt^(3/2)` whose sign and size follow the phase
+//! `sigma` of the onset on the grid. It dominates the restitution error of damped impacts
+//! and makes it erratic in dt. The same holds, mirrored, at the release.
+//!
+//! The correction removes that term: at the first grid point inside a contact, and at the
+//! first one after it, the normal force gets `-A dt^p zeta(-p, sigma)` (an impulse of
+//! `-A dt^(p+1) zeta(-p, sigma)` over the two half kicks). The onset phase needs no
+//! history: Verlet moves the bodies on straight lines within a step with the half-step
+//! velocities the force pass sees, so `sigma = delta / (u dt)` on entry and
+//! `1 + delta / (u dt)` (delta <= 0) after release. The correction acts along the normal,
+//! so momentum and angular momentum are conserved as by the contact itself.
+
+use super::ContactOutput;
+use crate::species::ContactParams;
+use crate::state::Vec3;
+
+/// Add the edge correction of a contact with unit normal `normal` (from j to i) to `out`;
+/// with `ENERGY`, its work on the relative motion counts as dissipated.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn add_edge<const ENERGY: bool>(
+    out: &mut ContactOutput,
+    p: &ContactParams,
+    reff: f64,
+    meff: f64,
+    normal: &Vec3,
+    delta: f64,
+    vn: f64,
+    dt: f64,
+) {
+    let correction = edge_force(p, reff, meff, delta, vn, dt);
+    out.force += normal * correction;
+    if ENERGY {
+        out.dissipated -= correction * vn * dt;
+    }
+}
+
+/// Normal-force correction for a contact at this grid point (0 if it neither began nor
+/// ended during the last step). `delta` is the signed overlap (negative: apart), `vn` the
+/// normal velocity `(v_i - v_j) . n` (negative: approaching), `dt` the time step.
+///
+/// With `clip_attraction` the force vanishes before the contact opens (the damping
+/// outweighs the spring near the release), so the release is smooth and left alone.
+#[inline]
+pub fn edge_force(p: &ContactParams, reff: f64, meff: f64, delta: f64, vn: f64, dt: f64) -> f64 {
+    let travel = vn.abs() * dt;
+    // sigma in (0, 1]: where the last grid point lies after the onset (or before the
+    // release), in steps; `damping` is the sign of the damping force near the edge.
+    let (sigma, damping) = if vn < 0.0 && delta > 0.0 && delta <= travel {
+        (delta / travel, 1.0)
+    } else if vn > 0.0 && delta <= 0.0 && delta > -travel && !p.clip_attraction {
+        (1.0 + delta / travel, -1.0)
+    } else {
+        return 0.0;
+    };
+    let u = vn.abs();
+    let scale = reff.sqrt() * u * u.sqrt();
+    let root_dt = dt.sqrt();
+    -scale
+        * (damping * meff * p.gamma_n * root_dt * hurwitz_zeta(-0.5, sigma)
+            + p.kn * dt * root_dt * hurwitz_zeta(-1.5, sigma))
+}
+
+/// The Hurwitz zeta function `zeta(s, a) = sum_k (k + a)^(-s)` (analytically continued)
+/// for `s < 1` and `a > 0`: twelve terms summed, then Euler–Maclaurin on the tail with five
+/// Bernoulli terms (absolute error below 1e-12 for `s >= -2`, `a` in (0, 1]).
+fn hurwitz_zeta(s: f64, a: f64) -> f64 {
+    const HEAD: usize = 12;
+    // B_2j / (2j)! for j = 1..5.
+    const BERNOULLI: [f64; 5] = [1.0 / 12.0, -1.0 / 720.0, 1.0 / 30240.0, -1.0 / 1209600.0, 1.0 / 47900160.0];
+    let mut sum: f64 = (0..HEAD).map(|k| (k as f64 + a).powf(-s)).sum();
+    let x = a + HEAD as f64;
+    sum += x.powf(1.0 - s) / (s - 1.0) + 0.5 * x.powf(-s);
+    // Rising factorial s (s+1) ... (s+2j-2), times x^(-s-2j+1).
+    let mut rising = s;
+    let mut power = x.powf(-s - 1.0);
+    for (j, b) in BERNOULLI.iter().enumerate() {
+        sum += b * rising * power;
+        let m = 2.0 * (j as f64 + 1.0);
+        rising *= (s + m - 1.0) * (s + m);
+        power /= x * x;
+    }
+    sum
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // Riemann zeta at -1/2 and -3/2 (zeta(s, 1) = zeta(s)).
+    const ZETA_M_HALF: f64 = -0.207_886_224_977_354_6;
+    const ZETA_M_THREE_HALVES: f64 = -0.025_485_201_889_833_03;
+
+    #[test]
+    fn hurwitz_zeta_matches_known_values() {
+        assert!((hurwitz_zeta(-0.5, 1.0) - ZETA_M_HALF).abs() < 1e-13);
+        assert!((hurwitz_zeta(-1.5, 1.0) - ZETA_M_THREE_HALVES).abs() < 1e-13);
+        // zeta(s, 1/2) = (2^s - 1) zeta(s).
+        let half = (2f64.powf(-0.5) - 1.0) * ZETA_M_HALF;
+        assert!((hurwitz_zeta(-0.5, 0.5) - half).abs() < 1e-13);
+        // zeta(s, a) = a^(-s) + zeta(s, a + 1), and zeta(s, 0+) = zeta(s, 1).
+        for a in [0.1f64, 0.37, 0.9] {
+            let shifted = a.powf(0.5) + hurwitz_zeta(-0.5, a + 1.0);
+            assert!((hurwitz_zeta(-0.5, a) - shifted).abs() < 1e-12);
+        }
+        assert!((hurwitz_zeta(-0.5, 1e-12) - ZETA_M_HALF).abs() < 1e-6);
+    }
+
+    #[test]
+    fn trapezoid_error_of_a_square_root_onset_is_removed() {
+        // sum_k dt f(t_k) for f = sqrt(t - t0) on a grid with phase sigma, against the
+        // exact integral up to a far grid point (where the trapezoid end weight is 1/2).
+        let dt = 1e-3;
+        for sigma in [0.05, 0.3, 0.77, 1.0] {
+            let n = 4000;
+            let nodes: Vec<f64> = (0..=n).map(|k| (k as f64 + sigma) * dt).collect();
+            let last = *nodes.last().unwrap();
+            let sum: f64 = nodes.iter().map(|t| t.sqrt() * dt).sum::<f64>() - 0.5 * dt * last.sqrt();
+            let exact = 2.0 / 3.0 * last.powf(1.5);
+            let predicted = dt.powf(1.5) * hurwitz_zeta(-0.5, sigma);
+            // What remains is the smooth end's (dt^2 / 12) f'(t) term.
+            let remainder = dt * dt / 12.0 * 0.5 / last.sqrt();
+            let left = sum - exact - predicted - remainder;
+            println!("sigma {sigma}: trapezoid error {:.3e}, predicted {predicted:.3e}, left {left:.1e}", sum - exact);
+            assert!(left.abs() < 1e-13, "sigma {sigma}");
+        }
+    }
+
+    #[test]
+    fn no_correction_inside_or_away_from_a_contact() {
+        let p = ContactParams { kn: 6.17e7, kt: 0.0, gamma_n: 1.2e7, gamma_t: 0.0, mu: 0.0, clip_attraction: false };
+        let (dt, vn) = (1e-6, -1.0);
+        assert_eq!(edge_force(&p, 2e-3, 2.7e-4, 1.5e-6, vn, dt), 0.0); // in contact for > 1 step
+        assert_eq!(edge_force(&p, 2e-3, 2.7e-4, -1e-7, vn, dt), 0.0); // approaching, apart
+        assert_ne!(edge_force(&p, 2e-3, 2.7e-4, 0.5e-6, vn, dt), 0.0); // entered this step
+        assert_ne!(edge_force(&p, 2e-3, 2.7e-4, -0.5e-6, -vn, dt), 0.0); // left this step
+        let clipped = ContactParams { clip_attraction: true, ..p };
+        assert_eq!(edge_force(&clipped, 2e-3, 2.7e-4, -0.5e-6, -vn, dt), 0.0);
+    }
+}
