@@ -22,7 +22,7 @@ fn normal_pair(state: &mut u64) -> f64 {
     (-2.0 * u.ln()).sqrt() * (2.0 * PI * v).cos()
 }
 
-fn dense_box(cells: usize, threads: usize) -> System {
+fn dense_box(cells: usize, threads: usize, edge_correction: bool) -> System {
     let a = (16.0 / 3.0 * PI * RADIUS.powi(3) / 0.6).cbrt();
     let basis = [[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]];
     let mut position = Vec::new();
@@ -61,7 +61,7 @@ fn dense_box(cells: usize, threads: usize) -> System {
         max_initial_overlap: 0.02,
         rebuild: RebuildPolicy::Auto,
         convention: Convention::Granrust,
-        edge_correction: true,
+        edge_correction,
         start_time: 0.0,
     })
     .unwrap()
@@ -72,7 +72,7 @@ fn bench_step(c: &mut Criterion) {
     group.sample_size(10);
     for cells in [9usize, 17] {
         for threads in [1usize, 2] {
-            let mut system = dense_box(cells, threads);
+            let mut system = dense_box(cells, threads, true);
             // Steady state: let the lattice melt into a dense fluid first.
             system.run(500).unwrap();
             let n = system.len() as u64;
@@ -85,5 +85,18 @@ fn bench_step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_step);
+/// The cost of the edge correction: the 2916-grain box on one thread, with and without.
+fn bench_edge_correction(c: &mut Criterion) {
+    let mut group = c.benchmark_group("edge_correction");
+    group.sample_size(10);
+    for edge in [true, false] {
+        let mut system = dense_box(9, 1, edge);
+        system.run(500).unwrap();
+        group.throughput(Throughput::Elements(system.len() as u64 * STEPS));
+        group.bench_function(if edge { "on" } else { "off" }, |b| b.iter(|| system.run(STEPS).unwrap()));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_step, bench_edge_correction);
 criterion_main!(benches);
