@@ -8,6 +8,7 @@ placed at its static Hertz overlap so that the normal force equals the weight fr
   tan(theta) < 7 mu/2; slides at g (sin(theta) - mu cos(theta)) with the spin growing at
   5 mu g cos(theta)/(2R) when tan(theta) > 7 mu/2.
 Tolerance 1 %. The slip velocity is that of the contact point, v_x - omega_y R.
+An oblique impact, finally, against the same impact at a 80 times smaller time step.
 """
 from __future__ import annotations
 
@@ -113,3 +114,48 @@ def test_sliding_down_a_steep_plane(theta_deg):
     assert a == pytest.approx(a_ref, rel=0.01)
     assert alpha == pytest.approx(alpha_ref, rel=0.01)
     assert (v[-1, 0] - w[-1, 1] * R) > 0.1 * v[-1, 0]  # still sliding
+
+
+def oblique_impact(dt_fraction: float, phase: float, edge_correction: bool = True,
+                   angle_deg: float = 45.0, speed: float = 1.0) -> np.ndarray:
+    """A free steel sphere (no gravity) hitting the appendix-A wall at ``angle_deg`` from the
+    normal; returns (v_t, omega R, v_n) after the contact, over the incoming v_t, v_t, v_n.
+
+    ``phase`` in [0, 1) shifts the start by that fraction of one step's travel, so that the
+    contact begins at that point between two grid points.
+    """
+    a = math.radians(angle_deg)
+    vt, vn = speed * math.sin(a), speed * math.cos(a)
+    wall = PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), params=STEEL_WALL)
+
+    def build(gap: float) -> System:
+        return System(np.array([[0.0, 0.0, R + gap]]), R, contacts=STEEL_STEEL,
+                      velocities=np.array([[vt, 0.0, -vn]]), walls=[wall], gravity=(0.0, 0.0, 0.0),
+                      dt_fraction=dt_fraction, domain=((-0.05, -0.05, -0.01), (0.05, 0.05, 0.05)),
+                      edge_correction=edge_correction)
+    gap = 0.05 * R + phase * vn * build(0.05 * R).resolved_dt
+    s = build(gap)
+    s.run_for(gap / vn + 1e-3)  # the contact lasts about 0.3 ms (Hertz), then free flight
+    return np.array([s.velocity[0, 0] / vt, s.omega[0, 1] * R / vt, s.velocity[0, 2] / vn])
+
+
+def test_oblique_impact_converges_whatever_the_onset_phase():
+    """The tangential spring of a contact that begins inside a step grows only over the part
+    of the step it existed (edge correction, with the normal one). Reference: the same
+    impact at t_ray/4000. The contact slides from the onset (kt v_t / (kn v_n) > mu); the
+    tangential force's own sqrt onset is not corrected, so the remaining error is of
+    order dt^(3/2). Measured at t_ray/50 over 8 phases: max error of v_t 3.8e-5, of omega R
+    9.3e-5 (without the correction 7.8e-4 and 1.9e-3, first order)."""
+    reference = oblique_impact(1 / 4000, 0.0)
+    phases = np.arange(8) / 8
+    worst = {}
+    for edge in (True, False):
+        for fraction in (25, 50, 100):
+            errors = np.array([oblique_impact(1 / fraction, ph, edge) for ph in phases]) - reference
+            worst[edge, fraction] = np.abs(errors).max(axis=0)
+            print(f"\nedge {edge!s:5} t_ray/{fraction:<3}: max |error| v_t {worst[edge, fraction][0]:.2e}, "
+                  f"omega R {worst[edge, fraction][1]:.2e}, v_n {worst[edge, fraction][2]:.2e}")
+    assert np.all(worst[True, 50] < [1e-4, 2.5e-4, 5e-6])
+    assert np.all(worst[True, 25] / worst[True, 100] > 4 ** 1.4)   # at least order 1.4
+    # Without the correction the tangential impulse is first order and 20 times worse.
+    assert np.all(worst[False, 50][:2] > 10 * worst[True, 50][:2])

@@ -18,6 +18,19 @@
 //! velocities the force pass sees, so `sigma = delta / (u dt)` on entry and
 //! `1 + delta / (u dt)` (delta <= 0) after release. The correction acts along the normal,
 //! so momentum and angular momentum are conserved as by the contact itself.
+//!
+//! The tangential spring of a contact that began inside the step grows only over the part
+//! of the step it existed ([`shear_time`]). The tangential force's own `sqrt(delta)` onset
+//! is not corrected (an order-`dt^(3/2)` term, smaller than the normal one for the
+//! tables' `gamma_t`).
+//!
+//! Not corrected either: a damped contact whose normal force turns attractive before the
+//! release (`clip_attraction` off, LAMMPS' rule) takes the Coulomb cap `mu |F_n|` through
+//! zero, and a stuck spring is reset there to a value set by where the grid points fall:
+//! a first-order error of the tangential impulse of contacts that stick. Measured on a
+//! steel sphere hitting the appendix-A wall at 1 m/s, 10 degrees from the normal: the
+//! rebound spin is off by 4.8e-3 of `v_t` at t_ray/50, halving with dt; with
+//! `clip_attraction` 15 to 25 times less.
 
 use super::ContactOutput;
 use crate::species::ContactParams;
@@ -44,6 +57,34 @@ pub fn add_edge<const ENERGY: bool>(
     }
 }
 
+/// Where the contact's edge lies on the step grid: `(sigma, damping sign)` with `sigma`
+/// in (0, 1] the distance in steps from the onset to this grid point (entry, `delta > 0`)
+/// or from the last grid point in contact to the release (exit, `delta <= 0`), and the
+/// sign of the damping force near the edge; `None` inside or away from a contact.
+#[inline(always)]
+fn edge_phase(delta: f64, vn: f64, dt: f64) -> Option<(f64, f64)> {
+    let travel = vn.abs() * dt;
+    if vn < 0.0 && delta > 0.0 && delta <= travel {
+        Some((delta / travel, 1.0))
+    } else if vn > 0.0 && delta <= 0.0 && delta > -travel {
+        Some((1.0 + delta / travel, -1.0))
+    } else {
+        None
+    }
+}
+
+/// How long the contact has existed within the last step: `dt`, or `sigma dt` for one that
+/// began during it. The tangential spring grows over that time only (counting the whole
+/// step would stretch it by `(1 - sigma) v_t dt` for the rest of the contact, a first-order
+/// error in the tangential impulse).
+#[inline(always)]
+pub fn shear_time(delta: f64, vn: f64, dt: f64) -> f64 {
+    match edge_phase(delta, vn, dt) {
+        Some((sigma, _)) if delta > 0.0 => sigma * dt,
+        _ => dt,
+    }
+}
+
 /// Normal-force correction for a contact at this grid point (0 if it neither began nor
 /// ended during the last step). `delta` is the signed overlap (negative: apart), `vn` the
 /// normal velocity `(v_i - v_j) . n` (negative: approaching), `dt` the time step.
@@ -52,16 +93,12 @@ pub fn add_edge<const ENERGY: bool>(
 /// outweighs the spring near the release), so the release is smooth and left alone.
 #[inline]
 pub fn edge_force(p: &ContactParams, reff: f64, meff: f64, delta: f64, vn: f64, dt: f64) -> f64 {
-    let travel = vn.abs() * dt;
-    // sigma in (0, 1]: where the last grid point lies after the onset (or before the
-    // release), in steps; `damping` is the sign of the damping force near the edge.
-    let (sigma, damping) = if vn < 0.0 && delta > 0.0 && delta <= travel {
-        (delta / travel, 1.0)
-    } else if vn > 0.0 && delta <= 0.0 && delta > -travel && !p.clip_attraction {
-        (1.0 + delta / travel, -1.0)
-    } else {
+    let Some((sigma, damping)) = edge_phase(delta, vn, dt) else {
         return 0.0;
     };
+    if damping < 0.0 && p.clip_attraction {
+        return 0.0;
+    }
     let u = vn.abs();
     let scale = reff.sqrt() * u * u.sqrt();
     let root_dt = dt.sqrt();

@@ -51,6 +51,8 @@ pub struct ContactOutput {
 /// damping acts on the end-of-step normal velocity instead, `v_n + (dt/2) F_n / meff`, solved
 /// exactly for the contact: `F_n = sqrt(Reff delta)(kn delta - meff gamma_n v_n) /
 /// (1 + gamma_n sqrt(Reff delta) dt/2)`; `implicit_dt = 0` gives the explicit form.
+/// `shear_dt` is the time over which the shear history grows (`dt`, or less for a contact
+/// that began inside the step, see `edge::shear_time`).
 #[inline(always)]
 pub fn hertz_mindlin<T: Tangential, const ENERGY: bool>(
     p: &ContactParams,
@@ -58,6 +60,7 @@ pub fn hertz_mindlin<T: Tangential, const ENERGY: bool>(
     k: &Kinematics,
     shear: &mut Vec3,
     dt: f64,
+    shear_dt: f64,
     implicit_dt: f64,
 ) -> ContactOutput {
     let n = g.normal;
@@ -78,7 +81,7 @@ pub fn hertz_mindlin<T: Tangential, const ENERGY: bool>(
         let spin = k.omega_i * g.arm_i + k.omega_j * g.arm_j;
         let vc = v_rel - spin.cross(&n);
         let vt = vc - n * vc.dot(&n);
-        let ft = T::force(p, shear, &n, &vt, poly, g.meff, normal_force, dt);
+        let ft = T::force(p, shear, &n, &vt, poly, g.meff, normal_force, shear_dt);
         out.force += ft;
         if ENERGY {
             // All the work of the tangential force counts as dissipated: the Mindlin spring
@@ -119,7 +122,7 @@ mod tests {
     fn static_normal_force_is_hertz() {
         let k = Kinematics { v_i: Vec3::zeros(), omega_i: Vec3::zeros(), v_j: Vec3::zeros(), omega_j: Vec3::zeros() };
         let delta = 1e-5;
-        let out = hertz_mindlin::<NoFriction, false>(&steel(), &geometry(delta), &k, &mut Vec3::zeros(), 1e-5, 0.0);
+        let out = hertz_mindlin::<NoFriction, false>(&steel(), &geometry(delta), &k, &mut Vec3::zeros(), 1e-5, 1e-5, 0.0);
         let expected = 153e6 * (1e-3f64).sqrt() * delta.powf(1.5);
         assert!((out.force.x - expected).abs() < 1e-12 * expected);
     }
@@ -128,7 +131,7 @@ mod tests {
     fn approaching_grains_feel_extra_repulsion() {
         let k = Kinematics { v_i: Vec3::new(-1.0, 0.0, 0.0), omega_i: Vec3::zeros(), v_j: Vec3::zeros(), omega_j: Vec3::zeros() };
         let g = geometry(1e-5);
-        let out = hertz_mindlin::<NoFriction, false>(&steel(), &g, &k, &mut Vec3::zeros(), 1e-5, 0.0);
+        let out = hertz_mindlin::<NoFriction, false>(&steel(), &g, &k, &mut Vec3::zeros(), 1e-5, 1e-5, 0.0);
         let poly = (g.reff * g.delta).sqrt();
         let expected = poly * (153e6 * 1e-5 + g.meff * 3.1e4);
         assert!((out.force.x - expected).abs() < 1e-12 * expected);
@@ -141,7 +144,7 @@ mod tests {
         let delta = 2e-5;
         let g = geometry(delta);
         let mut s = Vec3::zeros();
-        let out = hertz_mindlin::<MindlinHistory, false>(&steel(), &g, &k, &mut s, 1e-5, 0.0);
+        let out = hertz_mindlin::<MindlinHistory, false>(&steel(), &g, &k, &mut s, 1e-5, 1e-5, 0.0);
         let dist = 4e-3 - delta;
         let r_ij = g.normal * dist;
         let total = r_ij.cross(&out.force) + out.torque_i + out.torque_j;

@@ -5,7 +5,7 @@ mod hertz;
 mod pairs;
 mod tangential;
 
-pub use edge::{add_edge, edge_force};
+pub use edge::{add_edge, edge_force, shear_time};
 pub use hertz::{elastic_energy, hertz_mindlin, ContactGeometry, ContactOutput, Kinematics};
 pub use pairs::{pair_forces, PairBuffers, PairContact};
 pub use tangential::{MindlinHistory, MindlinProjected, NoFriction, Tangential};

@@ -5,7 +5,7 @@
 
 use rayon::prelude::*;
 
-use super::{add_edge, hertz_mindlin, ContactGeometry, ContactOutput, Kinematics, StepRule, Tangential};
+use super::{add_edge, hertz_mindlin, shear_time, ContactGeometry, ContactOutput, Kinematics, StepRule, Tangential};
 use crate::boundary::Domain;
 use crate::neighbor::PairList;
 use crate::species::PairTable;
@@ -134,13 +134,14 @@ fn evaluate<T: Tangential, const ENERGY: bool, const PERIODIC: bool, const EDGE:
     };
     let kin = Kinematics { v_i: p.velocity[i], omega_i: p.omega[i], v_j: p.velocity[j], omega_j: p.omega[j] };
     let params = table.get(p.species[i] as usize, p.species[j] as usize);
+    let vn = if EDGE { (kin.v_i - kin.v_j).dot(&geometry.normal) } else { 0.0 };
     let mut out = if touching {
-        hertz_mindlin::<T, ENERGY>(params, &geometry, &kin, shear, rule.dt, rule.implicit_dt)
+        let shear_dt = if EDGE { shear_time(delta, vn, rule.dt) } else { rule.dt };
+        hertz_mindlin::<T, ENERGY>(params, &geometry, &kin, shear, rule.dt, shear_dt, rule.implicit_dt)
     } else {
         ContactOutput::default()
     };
     if EDGE {
-        let vn = (kin.v_i - kin.v_j).dot(&geometry.normal);
         add_edge::<ENERGY>(&mut out, params, geometry.reff, geometry.meff, &geometry.normal, delta, vn, rule.dt);
         if !touching && out.force == Vec3::zeros() {
             return None;

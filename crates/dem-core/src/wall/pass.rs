@@ -5,7 +5,7 @@ use rayon::prelude::*;
 
 use super::{Shape, Surface, Wall};
 use crate::contact::{
-    add_edge, hertz_mindlin, ContactGeometry, ContactOutput, Kinematics, MindlinHistory, NoFriction, StepRule, Tangential,
+    add_edge, hertz_mindlin, shear_time, ContactGeometry, ContactOutput, Kinematics, MindlinHistory, NoFriction, StepRule, Tangential,
 };
 use crate::state::{Particles, Vec3};
 
@@ -82,15 +82,16 @@ fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool, const EDGE: bool
     }
     let (normal, delta) = found?;
     let kin = Kinematics { v_i: *velocity, omega_i: *omega, v_j: wall_velocity, omega_j: Vec3::zeros() };
+    let vn = if EDGE { (velocity - wall_velocity).dot(&normal) } else { 0.0 };
     let mut out = if touching {
         let arm_i = r - wall.arm.overlap_factor() * delta;
         let geometry = ContactGeometry { normal, delta, reff: r, meff: mass, arm_i, arm_j: 0.0 };
-        hertz_mindlin::<T, ENERGY>(&wall.params, &geometry, &kin, shear, rule.dt, rule.implicit_dt)
+        let shear_dt = if EDGE { shear_time(delta, vn, rule.dt) } else { rule.dt };
+        hertz_mindlin::<T, ENERGY>(&wall.params, &geometry, &kin, shear, rule.dt, shear_dt, rule.implicit_dt)
     } else {
         ContactOutput::default()
     };
     if EDGE {
-        let vn = (velocity - wall_velocity).dot(&normal);
         add_edge::<ENERGY>(&mut out, &wall.params, r, mass, &normal, delta, vn, rule.dt);
     }
     (touching || out.force != Vec3::zeros()).then_some((normal, out))
