@@ -45,6 +45,7 @@ def test_defaults_are_the_thesis_table_a1():
     assert r["simulation"]["rayleigh_time"] == pytest.approx(6.7467e-5, rel=1e-4)
     assert r["dt"] == pytest.approx(0.2 * 6.7467e-5, rel=1e-4)
     assert r["seed"] == 0 and r["simulation"]["threads"] == 0
+    assert r["simulation"]["convention"] == "granrust"
 
 
 def test_gamma_and_amplitude_are_eq_1_2():
@@ -109,6 +110,7 @@ def test_polydisperse_fractions_give_the_counts():
         ({"record__frames": {"interval": 1e-4, "subset": 500}}, "[record].frames.subset = 500: more than the 100"),
         ({"simulation__dt": "0.2 t_rayleigh"}, "[simulation].dt = '0.2 t_rayleigh': expected seconds"),
         ({"simulation__seed": True}, "[simulation].seed = True: expected an integer, got a boolean"),
+        ({"simulation__convention": "lamps"}, "[simulation].convention = 'lamps': expected one of 'granrust', 'lammps' (did you mean 'lammps'?)"),
         ({"container__walls": {"mu": -0.1}}, "[container].walls.mu = -0.1: must be >= 0"),
         ({"grains__fill": "hex"}, "[grains].fill = 'hex' needs [container].kind = 'quasi2d'"),
         ({"simulaton": {"duration": 1.0}}, "unknown key scene.simulaton (did you mean 'simulation'?)"),
@@ -133,6 +135,29 @@ def test_bad_toml_text_and_species_errors():
     data["species"] = [{"name": "mix", "radii": [0.001, 0.002], "fractions": [0.5, 0.6]}]
     with pytest.raises(SceneError, match=r"\[\[species\]\]\[0\]\.fractions = \[0.5, 0.6\]: must sum to 1"):
         scenefile.load(data)
+
+
+@pytest.mark.parametrize("kind", ["box", "periodic_box"])
+def test_convention_reaches_the_kernel(kind: str):
+    """[simulation].convention selects the contact rules of the built system, whether the
+    container is built directly (box) or by a scene builder (periodic_box)."""
+    size = [0.03, 0.03, 0.05]
+    for convention in ("granrust", "lammps"):
+        data = scene_with(simulation__convention=convention, container={"kind": kind, "size": size},
+                          grains={"count": 20, "fill": "lattice"})
+        system = scenefile.build(scenefile.load(data)).system
+        assert system.convention == convention
+
+
+def test_lattice_starts_on_the_plate_where_the_drive_has_it():
+    """periodic_box and quasi2d start the sine at phase pi/2 (plate at +A): the lattice is
+    lifted by A, so the bottom layer touches the plate without overlap."""
+    data = scene_with(container={"kind": "periodic_box", "size": [0.03, 0.03, 0.05]},
+                      grains={"count": 20, "fill": "lattice"})
+    scene = scenefile.load(data)
+    amplitude = scene.resolved["drive"]["amplitude"]
+    z = scenefile.build(scene).system.position[:, 2]
+    assert z.min() == pytest.approx(0.002 + amplitude, abs=1e-12)
 
 
 def test_grains_that_do_not_fit_are_refused_before_running():

@@ -469,10 +469,11 @@ def _resolve_lid(raw: Any) -> dict:
 
 
 def _resolve_simulation(raw: Any, scene: dict) -> dict:
-    t = _Table("[simulation]", raw, ("duration", "dt", "seed", "threads"))
+    t = _Table("[simulation]", raw, ("duration", "dt", "seed", "threads", "convention"))
     duration = t.float("duration")
     seed = t.int("seed", 0, lo=0)
     threads = t.int("threads", 0, lo=0)
+    convention = t.str("convention", "granrust", choices=("granrust", "lammps"))
     dt_raw = t.raw("dt", f"{DEFAULT_DT_FRACTION} t_ray")
     t_ray = _rayleigh_time(scene)
     if isinstance(dt_raw, str):
@@ -489,7 +490,7 @@ def _resolve_simulation(raw: Any, scene: dict) -> dict:
     if n_steps < 1:
         raise SceneError(f"[simulation].duration = {duration:g} s is shorter than one time step dt = {dt:.4g} s")
     return {"duration": duration, "dt": dt, "dt_fraction": fraction, "rayleigh_time": t_ray, "n_steps": n_steps,
-            "seed": seed, "threads": threads}
+            "seed": seed, "threads": threads, "convention": convention}
 
 
 def _rayleigh_time(scene: dict) -> float:
@@ -730,7 +731,8 @@ def _build_with_builder(builder: Callable, r: dict, threads: int) -> Built:
     fractions = None if len(sp["radii"]) == 1 else list(sp["fractions"])
     motion = _motion(r)
     common: dict[str, Any] = {"drive": motion if motion is not None else "static", "seed": sim["seed"],
-                              "dt": sim["dt"], "threads": threads, "params": _thesis_parameters(r)}
+                              "dt": sim["dt"], "threads": threads, "params": _thesis_parameters(r),
+                              "convention": sim["convention"]}
     name = builder.__name__
     if c["kind"] == "cone_cylinder":
         from granrust.scenes import ConeCylinder
@@ -872,6 +874,10 @@ def _build_plane_container(r: dict, threads: int) -> Built:
     idx = np.arange(g["count"])
     ix, iy, iz = idx % counts[0], (idx // counts[0]) % counts[1], idx // (counts[0] * counts[1])
     pos = np.stack([origin[0] + ix * step_x, origin[1] + iy * step_y, rmax + iz * spacing], axis=1)
+    if motion is not None:  # the lattice sits on the container where the drive has it at t = 0
+        from granrust.scenes.drive import initial_displacement
+
+        pos += initial_displacement(motion) * np.asarray(motion.direction, dtype=float)
     if g["fill"] == "pour":
         jitter = 0.02 * rmax * rng.uniform(-1.0, 1.0, size=(g["count"], 2))
         if c["kind"] == "quasi2d":
@@ -906,7 +912,7 @@ def _build_plane_container(r: dict, threads: int) -> Built:
     system = gs.System(
         positions=pos, radii=radii, contacts=_contacts(r), velocities=vel,
         densities=species["density"], species=np.full(g["count"], si), walls=walls,
-        domain=(tuple(lo), tuple(hi)), periodic=periodic, dt=sim["dt"], threads=threads,
+        domain=(tuple(lo), tuple(hi)), periodic=periodic, dt=sim["dt"], threads=threads, convention=sim["convention"],
         material=(young, species["poisson"]) if young is not None else None, **tracking,
     )
     return Built(system=system, axis=axis, walls=names_w,
