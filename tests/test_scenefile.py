@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from granrust import scenefile
@@ -171,3 +172,71 @@ def test_toml_text_and_file_give_the_same_scene(tmp_path):
     path.write_text(text)
     assert scenefile.load(path).resolved == scenefile.load(text).resolved == scenefile.load(BASE).resolved
     assert scenefile.load(path).text == text
+
+
+def _cup_stl(path, segments: int = 48) -> None:
+    from granrust.scenes.mesh import cone_cylinder_mesh, write_stl
+
+    write_stl(str(path), *cone_cylinder_mesh(0.02, 0.01, 0.04, segments=segments))
+
+
+CUP_SCENE = """
+[simulation]
+duration = 0.05
+seed = 2
+[container]
+kind = "mesh"
+path = "cup.stl"
+[drive]
+kind = "sine"
+frequency = 100.0
+gamma = 2.0
+[grains]
+count = 80
+[record]
+kinetic_energy = 1e-3
+wall_force = 1e-3
+"""
+
+
+def test_mesh_container_is_filled_and_holds_its_grains(tmp_path, monkeypatch):
+    """An STL cup next to the scene file (the path is relative to the scene, not to the
+    working directory): 80 grains poured into it and shaken at Gamma = 2 for 40 ms stay
+    inside the ideal cone and cylinder (to the facets' sagitta and a small overlap)."""
+    (tmp_path / "scene").mkdir()
+    _cup_stl(tmp_path / "scene" / "cup.stl")
+    (tmp_path / "scene" / "cup.toml").write_text(CUP_SCENE)
+    monkeypatch.chdir(tmp_path)
+    scene = scenefile.load("scene/cup.toml")
+    c = scene.resolved["container"]
+    assert c["path"] == str(tmp_path / "scene" / "cup.stl") and c["triangles"] == 3 * 48 and c["scale"] == 1.0
+    assert scene.resolved["record"]["wall_force"]["wall"] == "mesh"
+    built = scenefile.build(scene)
+    assert built.walls == {"mesh": 0} and built.axis == pytest.approx((0.0, 0.0), abs=1e-12)
+    s = built.system
+    s.run(3000)
+    x = s.position
+    r, z = np.hypot(x[:, 0], x[:, 1]), x[:, 2]
+    R, sagitta = 0.002, 0.02 * (1 - math.cos(math.pi / 48))
+    assert np.all(r < 0.02 - R + 0.02 * R + sagitta)
+    slope = math.atan2(0.01, 0.02)
+    amplitude = scene.resolved["drive"]["amplitude"]
+    assert np.all((z - 0.01 * r / 0.02) * math.cos(slope) > R - 0.02 * R - amplitude)
+    assert np.min(z) < 0.01  # they fell into the funnel
+
+
+def test_mesh_container_errors_name_the_file(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SceneError, match=r"\[container\]\.path = 'cup\.stl': cannot read .*cup\.stl"):
+        scenefile.load(CUP_SCENE)
+    (tmp_path / "cup.stl").write_bytes(b"not a mesh")
+    with pytest.raises(SceneError, match=r"\[container\]\.path = 'cup\.stl': .*not an STL file"):
+        scenefile.load(CUP_SCENE)
+    _cup_stl(tmp_path / "cup.stl")
+    scene = scenefile.load(CUP_SCENE)
+    _cup_stl(tmp_path / "cup.stl", segments=32)  # the file changes before the run is built
+    with pytest.raises(SceneError, match=r"the mesh file changed since the scene was resolved"):
+        scenefile.build(scene)
+    _cup_stl(tmp_path / "cup.stl")
+    with pytest.raises(SceneError, match=r"\[grains\]\.count = 5000 does not fit in the mesh container"):
+        scenefile.build(scenefile.load(CUP_SCENE.replace("count = 80", "count = 5000")))

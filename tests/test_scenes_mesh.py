@@ -7,6 +7,8 @@ several bounces with friction; the mesh is given as arrays, and read back from a
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -64,3 +66,49 @@ def test_mesh_from_stl_file_matches_the_plane(tmp_path):
     assert len(mesh.triangles) == 10
     plane = PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), params=TABLE_A1.wall)
     compare(trajectory(plane), trajectory(mesh))
+
+
+def test_inside_sites_of_a_box_count_every_lattice_site_with_clearance():
+    """Open and closed box 20 x 20 x 30 mm, spacing 3 mm, clearance 2.4 mm: the sites are the
+    lattice points in [c, L - c]^2 x [c, H - c], 6 x 6 x 9 = 324. A third of the columns
+    lie exactly above the diagonal shared by the floor's two triangles, where a vertical ray
+    through the edge would count the floor twice (and drop the column)."""
+    from granrust.scenes.mesh import inside_sites
+
+    for open_top in (True, False):
+        v, t = box_mesh((0.0, 0.0, 0.0), (0.02, 0.02, 0.03), open_top=open_top)
+        sites = inside_sites(v, t, 0.003, 0.0024)
+        assert len(sites) == 324
+        assert np.allclose(sites.min(axis=0), 0.0024) and np.allclose(sites.max(axis=0), [0.0174, 0.0174, 0.0264])
+        assert np.all(np.diff(sites[:, 2]) >= 0)  # bottom up
+        assert np.sum(np.isclose(sites[:, 0], sites[:, 1])) == 6 * 9
+
+
+def test_inside_sites_of_a_cup_stay_in_the_cup():
+    """A cone-based cup (R = 20 mm, cone 10 mm high, 40 mm tall, 64 facets around) in its
+    square bounding box: against the ideal cone and cylinder, every site clearly inside
+    (by 0.1 mm beyond the clearance and the facets' sagitta) is kept and none outside is."""
+    from granrust.scenes.mesh import cone_cylinder_mesh, inside_sites
+
+    radius, cone, height, c, spacing = 0.02, 0.01, 0.04, 0.002, 0.0021
+    v, t = cone_cylinder_mesh(radius, cone, height, segments=64)
+    sites = inside_sites(v, t, spacing, c)
+    lo = v.min(axis=0) + c
+    axes = [lo[a] + spacing * np.arange(int((v.max(axis=0)[a] - c - lo[a]) / spacing) + 1) for a in range(3)]
+    z, y, x = np.meshgrid(axes[2], axes[1], axes[0], indexing="ij")
+    r, z = np.hypot(x, y).ravel(), z.ravel()
+    slope = math.atan2(cone, radius)
+    # clearance to the cylinder and to the cone surface z = cone r / R, along their normals
+    to_side = radius * math.cos(math.pi / 64) - r
+    to_cone = (z - cone * r / radius) * math.cos(slope)
+    to_top = height - z
+    margin = 1e-4
+    clearly_in = (to_side > c + margin) & (to_cone > c + margin) & (to_top > c + margin)
+    clearly_out = (to_side < c - margin - radius * (1 - math.cos(math.pi / 64))) | (to_cone < c - margin)
+    kept = {tuple(p) for p in np.round(sites / 1e-9).astype(np.int64)}
+    lattice = np.round(np.stack([x.ravel(), y.ravel(), z], axis=1) / 1e-9).astype(np.int64)
+    is_kept = np.array([tuple(p) in kept for p in lattice])
+    assert clearly_in.sum() > 1000
+    assert np.all(is_kept[clearly_in])
+    assert not np.any(is_kept[clearly_out])
+

@@ -8,6 +8,9 @@ __version__: str
 
 def rayleigh_time(radius_min: float, density: float, young: float, poisson: float) -> float: ...
 def stiffness_from_materials(young_a: float, poisson_a: float, young_b: float, poisson_b: float) -> tuple[float, float]: ...
+def mesh_probe(
+    vertices: npt.NDArray[np.float64], triangles: npt.NDArray[np.int64], points: npt.NDArray[np.float64]
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]: ...
 
 class System:
     def __init__(

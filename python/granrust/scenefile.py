@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import copy
 import difflib
+import hashlib
 import inspect
 import json
 import math
@@ -241,14 +242,17 @@ def load(source: str | Path | Mapping, *, overrides: Mapping[str, Any] | None = 
                 node = node.setdefault(p, {})
             node[last] = value
         text = text + "\n# overrides: " + json.dumps(dict(overrides), sort_keys=True) + "\n"
-    return Scene(text=text, resolved=resolve(data), source=path)
+    base = Path(path).resolve().parent if path else Path.cwd()
+    return Scene(text=text, resolved=resolve(data, base=base), source=path)
 
 
 _SECTIONS = ("simulation", "species", "contact", "container", "drive", "grains", "vane", "lid", "record")
 
 
-def resolve(data: Mapping) -> dict:
-    """Validate a parsed scene and fill in defaults; returns the resolved scene (JSON-able)."""
+def resolve(data: Mapping, *, base: Path | None = None) -> dict:
+    """Validate a parsed scene and fill in defaults; returns the resolved scene (JSON-able).
+    Relative file paths in the scene (a mesh container's STL) are taken from ``base``
+    (default: the working directory)."""
     root = _Table("scene", data, _SECTIONS)
     for section in ("simulation", "container", "drive", "grains", "vane", "lid", "record"):
         if section in data and not isinstance(data[section], dict):
@@ -258,8 +262,8 @@ def resolve(data: Mapping) -> dict:
         if section in data and not (isinstance(data[section], list) and all(isinstance(x, dict) for x in data[section])):
             raise SceneError(f"[[{section}]] must be an array of tables (write [[{section}]] for each entry)")
     if "container" not in data:
-        raise SceneError("missing required section [container] (kind = \"cone_cylinder\", \"box\", \"quasi2d\" "
-                         "or \"periodic_box\")")
+        raise SceneError("missing required section [container] (kind = \"cone_cylinder\", \"box\", \"quasi2d\", "
+                         "\"periodic_box\" or \"mesh\")")
     if "grains" not in data:
         raise SceneError("missing required section [grains] (at least count = ...)")
     if "simulation" not in data:
@@ -271,7 +275,7 @@ def resolve(data: Mapping) -> dict:
     out["species"] = _resolve_species(data.get("species"))
     names = [s["name"] for s in out["species"]]
     out["contact"] = _resolve_contacts(data.get("contact", []), out["species"], grain_defaults, out["table"])
-    out["container"] = _resolve_container(data["container"], wall_defaults)
+    out["container"] = _resolve_container(data["container"], wall_defaults, Path.cwd() if base is None else base)
     out["drive"] = _resolve_drive(data.get("drive"), out["container"]["kind"])
     out["grains"] = _resolve_grains(data["grains"], names, out["container"]["kind"])
     out["vane"] = _resolve_vane(data["vane"]) if "vane" in data else None
@@ -372,10 +376,11 @@ _CONTAINER_KEYS = {
     "box": ("size", "top"),
     "periodic_box": ("size", "top"),
     "quasi2d": ("width", "gap", "height", "periodic_x"),
+    "mesh": ("path", "scale"),
 }
 
 
-def _resolve_container(raw: Any, wall_defaults: Mapping[str, float]) -> dict:
+def _resolve_container(raw: Any, wall_defaults: Mapping[str, float], base: Path) -> dict:
     probe = _Table("[container]", raw, tuple(raw) if isinstance(raw, dict) else ())
     kind = probe.str("kind", choices=_CONTAINER_KEYS)
     t = _Table("[container]", raw, ("kind", "walls", *_CONTAINER_KEYS[kind]))
@@ -392,12 +397,42 @@ def _resolve_container(raw: Any, wall_defaults: Mapping[str, float]) -> dict:
         default = [0.098, 0.098, 0.1] if kind == "periodic_box" else _REQUIRED
         out["size"] = t.floats("size", default, length=3)
         out["top"] = t.bool("top", kind == "box")
+    elif kind == "mesh":
+        out.update(_resolve_mesh_file(t, base))
     else:
         out["width"] = t.float("width", None)
         out["gap"] = t.float("gap", None)
         out["height"] = t.float("height", None)
         out["periodic_x"] = t.bool("periodic_x", True)
     return out
+
+
+def _resolve_mesh_file(t: _Table, base: Path) -> dict:
+    """The STL file of a mesh container: its absolute path, scale to m, digest (checked
+    again when the run is built or resumed) and bounds, read now so that a bad file is
+    reported before anything runs."""
+    raw_path = t.str("path")
+    path = (base / raw_path).resolve()
+    scale = t.float("scale", 1.0)
+    digest, vertices, triangles = _read_mesh(path, f"{t.key('path')} = {raw_path!r}")
+    vertices = vertices * scale
+    return {"path": str(path), "scale": scale, "sha256": digest, "triangles": int(len(triangles)),
+            "bounds": [np.min(vertices, axis=0).tolist(), np.max(vertices, axis=0).tolist()]}
+
+
+def _read_mesh(path: Path, where: str) -> tuple[str, np.ndarray, np.ndarray]:
+    """(sha256 of the file, vertices, triangles) of an STL file; errors start with ``where``."""
+    from granrust.system import read_stl
+
+    try:
+        digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError as exc:
+        raise SceneError(f"{where}: cannot read {path}: {exc.strerror}") from None
+    try:
+        vertices, triangles = read_stl(str(path))
+    except SceneError as exc:
+        raise SceneError(f"{where}: {exc}") from None
+    return digest, vertices, triangles
 
 
 def _resolve_drive(raw: Any, container: str) -> dict:
@@ -536,7 +571,8 @@ def _resolve_record(raw: Any, scene: dict) -> dict:
         if name == "coordination":
             entry["tolerance"] = sub.float("tolerance", 0.0, lo=0.0, lo_open=False) if sub else 0.0
         if name == "wall_force":
-            wall = sub.raw("wall", "bottom") if sub else "bottom"
+            default_wall = "mesh" if scene["container"]["kind"] == "mesh" else "bottom"
+            wall = sub.raw("wall", default_wall) if sub else default_wall
             if isinstance(wall, bool) or not isinstance(wall, (str, int)) or (isinstance(wall, int) and wall < 0):
                 raise SceneError(f"[record].wall_force.wall = {wall!r}: expected a wall name such as \"bottom\" "
                                  "or a wall index >= 0")
@@ -646,6 +682,8 @@ def build(scene: Scene, *, threads: int | None = None) -> Built:
         built = _build_with_builder(builder, r, nthreads)
     elif kind in ("box", "periodic_box", "quasi2d") and r["grains"]["fill"] != "hex":
         built = _build_plane_container(r, nthreads)
+    elif kind == "mesh":
+        built = _build_mesh_container(r, nthreads)
     else:
         need = {"cone_cylinder": "vibrated_cylinder", "quasi2d": "quasi2d_layer"}.get(kind, kind)
         raise SceneError(f"[container].kind = '{kind}'" + (" with [grains].fill = 'hex'" if kind == "quasi2d" else "")
@@ -874,28 +912,96 @@ def _build_plane_container(r: dict, threads: int) -> Built:
     idx = np.arange(g["count"])
     ix, iy, iz = idx % counts[0], (idx // counts[0]) % counts[1], idx // (counts[0] * counts[1])
     pos = np.stack([origin[0] + ix * step_x, origin[1] + iy * step_y, rmax + iz * spacing], axis=1)
-    if motion is not None:  # the lattice sits on the container where the drive has it at t = 0
-        from granrust.scenes.drive import initial_displacement
-
-        pos += initial_displacement(motion) * np.asarray(motion.direction, dtype=float)
-    if g["fill"] == "pour":
-        jitter = 0.02 * rmax * rng.uniform(-1.0, 1.0, size=(g["count"], 2))
-        if c["kind"] == "quasi2d":
-            jitter[:, 1] = 0.0
-        pos[:, :2] += jitter
-    from granrust.scenes import gaussian_velocities
-
-    vel = gaussian_velocities(g["count"], g["velocity_sigma"], sim["seed"] + 1) if g["velocity_sigma"] > 0 else None
-    if vel is not None and c["kind"] == "quasi2d":
-        vel[:, 1] = 0.0
-    amplitude = r["drive"].get("amplitude", 0.0) or 0.0
-    margin = max(10 * rmax, 5 * amplitude)
+    margin = _domain_margin(r, rmax)
     lo = [0.0 if periodic[a] else -margin for a in range(3)]
     hi = [size[a] if periodic[a] else size[a] + margin for a in range(3)]
     if not c.get("top", True):
         hi[2] = size[2] + max(0.1, 20 * rmax)
-    young = species["young"]
     axis = (0.5 * size[0], 0.5 * size[1])
+    system = _grain_system(r, threads, rng, radii, pos, walls, names_w, (lo, hi), periodic, axis,
+                           planar=c["kind"] == "quasi2d")
+    return Built(system=system, axis=axis, walls=names_w,
+                 info={"builder": "granrust.scenefile (plane container)", "size": size, "periodic": list(periodic),
+                       "domain": [lo, hi]})
+
+
+def _build_mesh_container(r: dict, threads: int) -> Built:
+    """A container given as a triangle mesh (STL), moved as a whole by the drive. Grains
+    start on a simple cubic lattice over the mesh's bounding box, at the sites inside the
+    container (:func:`granrust.scenes.mesh.inside_sites`) from the bottom up: ``pour``
+    leaves a gap of 5 % of a diameter and lets them fall, ``lattice`` packs them 0.1 %
+    apart with Gaussian velocities of ``velocity_sigma``."""
+    from granrust import system as gs
+    from granrust.scenes.mesh import inside_sites
+
+    c, g, sim = r["container"], r["grains"], r["simulation"]
+    rng = np.random.default_rng(sim["seed"])
+    species = r["species"][[s["name"] for s in r["species"]].index(g["species"])]
+    radii = _radii(species, g["count"], rng)
+    rmax = float(radii.max())
+    vertices, triangles = _mesh_file(c)
+    spacing = 2 * rmax * (1.05 if g["fill"] == "pour" else 1.001)
+    sites = inside_sites(vertices, triangles, spacing, 1.001 * rmax)
+    if len(sites) < g["count"]:
+        raise SceneError(f"[grains].count = {g['count']} does not fit in the mesh container {c['path']}: room for "
+                         f"{len(sites)} grains at a lattice spacing of {spacing:g} m")
+    pos = sites[: g["count"]].copy()
+    motion = _motion(r)
+    wall = gs.MeshWall(vertices=vertices, triangles=triangles, params=_params(c["walls"]),
+                       tangential=c["walls"]["tangential"], arm=c["walls"]["arm"], motion=motion)
+    margin = _domain_margin(r, rmax)
+    lo_m, hi_m = np.min(vertices, axis=0), np.max(vertices, axis=0)
+    lo = [float(x) - margin for x in lo_m]
+    hi = [float(hi_m[0]) + margin, float(hi_m[1]) + margin, float(hi_m[2]) + max(0.1, 20 * rmax)]
+    axis = (0.5 * float(lo_m[0] + hi_m[0]), 0.5 * float(lo_m[1] + hi_m[1]))
+    names_w = {"mesh": 0}
+    system = _grain_system(r, threads, rng, radii, pos, [wall], names_w, (lo, hi), (False, False, False), axis)
+    return Built(system=system, axis=axis, walls=names_w,
+                 info={"builder": "granrust.scenefile (mesh container)", "triangles": int(len(triangles)),
+                       "domain": [lo, hi]})
+
+
+def _domain_margin(r: dict, rmax: float) -> float:
+    """Room around a directly built container: grains bounce off its walls, which move by the drive amplitude."""
+    return max(10 * rmax, 5 * (r["drive"].get("amplitude", 0.0) or 0.0))
+
+
+def _mesh_file(container: dict) -> tuple[np.ndarray, np.ndarray]:
+    """The container's mesh (scaled to m), after checking that the file is the one the
+    scene was resolved with (a resumed run must see the same walls)."""
+    where = f"[container].path = {container['path']!r}"
+    digest, vertices, triangles = _read_mesh(Path(container["path"]), where)
+    if digest != container["sha256"]:
+        raise SceneError(f"{where}: the mesh file changed since the scene was resolved "
+                         f"(sha256 {digest[:12]}..., expected {container['sha256'][:12]}...)")
+    return vertices * container["scale"], triangles
+
+
+def _grain_system(r: dict, threads: int, rng: np.random.Generator, radii: np.ndarray, pos: np.ndarray,
+                  walls: list, names_w: dict[str, int], domain: tuple[list[float], list[float]],
+                  periodic: tuple[bool, bool, bool], axis: tuple[float, float], *, planar: bool = False) -> Any:
+    """The System of a directly built container: the lattice ``pos`` lifted to where the
+    drive has the container at t = 0, jittered sideways for a pour, with the scene's
+    velocities and tracked observables. ``planar`` keeps the grains in their y plane."""
+    from granrust import system as gs
+    from granrust.scenes import gaussian_velocities
+    from granrust.scenes.drive import initial_displacement
+
+    g, sim = r["grains"], r["simulation"]
+    si = [s["name"] for s in r["species"]].index(g["species"])
+    species = r["species"][si]
+    motion = _motion(r)
+    if motion is not None:
+        pos += initial_displacement(motion) * np.asarray(motion.direction, dtype=float)
+    if g["fill"] == "pour":
+        jitter = 0.02 * float(radii.max()) * rng.uniform(-1.0, 1.0, size=(g["count"], 2))
+        if planar:
+            jitter[:, 1] = 0.0
+        pos[:, :2] += jitter
+    vel = gaussian_velocities(g["count"], g["velocity_sigma"], sim["seed"] + 1) if g["velocity_sigma"] > 0 else None
+    if vel is not None and planar:
+        vel[:, 1] = 0.0
+    young = species["young"]
     track = _tracked(r)
     tracking: dict[str, Any] = {"axis": axis}
     if "collective_rotation" in track:
@@ -909,15 +1015,13 @@ def _build_plane_container(r: dict, threads: int) -> Built:
             raise SceneError(f"[record].wall_force.wall = {wall!r}: the container's walls are "
                              f"{', '.join(map(repr, names_w))} (indices 0-{len(walls) - 1})")
         tracking["track_walls"] = [index]
-    system = gs.System(
+    lo, hi = domain
+    return gs.System(
         positions=pos, radii=radii, contacts=_contacts(r), velocities=vel,
         densities=species["density"], species=np.full(g["count"], si), walls=walls,
         domain=(tuple(lo), tuple(hi)), periodic=periodic, dt=sim["dt"], threads=threads, convention=sim["convention"],
         material=(young, species["poisson"]) if young is not None else None, **tracking,
     )
-    return Built(system=system, axis=axis, walls=names_w,
-                 info={"builder": "granrust.scenefile (plane container)", "size": size, "periodic": list(periodic),
-                       "domain": [lo, hi]})
 
 
 def _radii(species: dict, count: int, rng: np.random.Generator) -> np.ndarray:

@@ -206,12 +206,18 @@ def read_stl(path: str) -> tuple[np.ndarray, np.ndarray]:
     with open(path, "rb") as f:
         data = f.read()
     if data[:5].lower() == b"solid" and b"facet" in data[:1024]:
-        coords = [list(map(float, line.split()[1:4])) for line in data.decode().splitlines()
-                  if line.strip().startswith("vertex")]
-        corners = np.array(coords, dtype=np.float64).reshape(-1, 3, 3)
+        try:
+            coords = [list(map(float, line.split()[1:4])) for line in data.decode().splitlines()
+                      if line.strip().startswith("vertex")]
+            corners = np.array(coords, dtype=np.float64).reshape(-1, 3, 3)
+        except (ValueError, UnicodeDecodeError) as exc:
+            raise SceneError(f"{path}: not a readable ASCII STL file ({exc})") from None
     else:
-        count = int(np.frombuffer(data, dtype="<u4", count=1, offset=80)[0])
         record = np.dtype([("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
+        count = int(np.frombuffer(data, dtype="<u4", count=1, offset=80)[0]) if len(data) >= 84 else -1
+        if count < 0 or len(data) < 84 + count * record.itemsize:
+            raise SceneError(f"{path}: not an STL file (too short for a binary STL of {max(count, 0)} triangles, "
+                             "and no ASCII 'solid ... facet' header)")
         corners = np.frombuffer(data, dtype=record, count=count, offset=84)["v"].astype(np.float64)
     if len(corners) == 0:
         raise SceneError(f"{path}: no triangles found in the STL file")

@@ -22,6 +22,18 @@ pub fn vec3_rows(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Vec3
     Ok(v.rows().into_iter().map(|r| Vec3::new(r[0], r[1], r[2])).collect())
 }
 
+/// A triangle mesh from `vertices` (V, 3) and `triangles` (T, 3) vertex indices.
+pub fn mesh_from_arrays(owner: &str, v: &PyReadonlyArray2<'_, f64>, t: &PyReadonlyArray2<'_, i64>) -> PyResult<Mesh> {
+    let vertices = vec3_rows(&format!("{owner}.vertices"), v)?;
+    let tri = t.as_array();
+    if tri.ncols() != 3 {
+        return Err(scene_error(&format!("{owner}.triangles must have shape (T, 3)")));
+    }
+    let triangles =
+        tri.rows().into_iter().map(|r| [r[0], r[1], r[2]].map(|k| u32::try_from(k).unwrap_or(u32::MAX))).collect();
+    Mesh::new(&vertices, triangles).map_err(crate::errors::to_py)
+}
+
 pub fn vectors_to_array<'py>(py: Python<'py>, v: &[Vec3]) -> Bound<'py, PyArray2<f64>> {
     let flat: Vec<f64> = v.iter().flat_map(|x| [x[0], x[1], x[2]]).collect();
     Array2::from_shape_vec((v.len(), 3), flat).expect("shape").into_pyarray(py)
@@ -104,17 +116,7 @@ pub fn wall_from_dict(index: usize, d: &Bound<'_, PyAny>) -> PyResult<Wall> {
         "mesh" => {
             let v: PyReadonlyArray2<'_, f64> = get(d, "vertices", &owner)?;
             let t: PyReadonlyArray2<'_, i64> = get(d, "triangles", &owner)?;
-            let vertices = vec3_rows(&format!("{owner}.vertices"), &v)?;
-            let tri = t.as_array();
-            if tri.ncols() != 3 {
-                return Err(scene_error(&format!("{owner}.triangles must have shape (T, 3)")));
-            }
-            let triangles = tri
-                .rows()
-                .into_iter()
-                .map(|r| [r[0], r[1], r[2]].map(|k| u32::try_from(k).unwrap_or(u32::MAX)))
-                .collect();
-            Shape::Mesh(Mesh::new(&vertices, triangles).map_err(crate::errors::to_py)?)
+            Shape::Mesh(mesh_from_arrays(&owner, &v, &t)?)
         }
         other => {
             return Err(scene_error(&format!(

@@ -11,7 +11,7 @@ use pyo3::types::{PyDict, PyList};
 
 use dem_core::{Convention, Domain, RebuildPolicy, System, SystemConfig, Vec3};
 
-use convert::{clump_from_dict, drive_from_dict, pair_table, tracking_from_dict, snapshot_from_dict, snapshot_to_dict, vec3_rows, vectors_to_array, wall_from_dict};
+use convert::{clump_from_dict, drive_from_dict, mesh_from_arrays, pair_table, tracking_from_dict, snapshot_from_dict, snapshot_to_dict, vec3_rows, vectors_to_array, wall_from_dict};
 use errors::to_py;
 
 type Array1<'py> = Bound<'py, PyArray1<f64>>;
@@ -262,11 +262,29 @@ fn stiffness_from_materials(young_a: f64, poisson_a: f64, young_b: f64, poisson_
     )
 }
 
+/// For each point, its distance to the triangle mesh and how many of the mesh's triangles
+/// a vertical ray from it downwards crosses (odd: inside a closed mesh, or above the floor
+/// of a container open at the top); `granrust.scenes.mesh.inside_sites` fills containers with it.
+#[pyfunction]
+fn mesh_probe<'py>(
+    py: Python<'py>,
+    vertices: PyReadonlyArray2<'_, f64>,
+    triangles: PyReadonlyArray2<'_, i64>,
+    points: PyReadonlyArray2<'_, f64>,
+) -> PyResult<(Array1<'py>, Bound<'py, PyArray1<i64>>)> {
+    let mesh = mesh_from_arrays("mesh", &vertices, &triangles)?;
+    let points = vec3_rows("points", &points)?;
+    let distance: Vec<f64> = points.iter().map(|p| mesh.distance(p)).collect();
+    let crossings: Vec<i64> = points.iter().map(|p| mesh.crossings_below(p) as i64).collect();
+    Ok((distance.into_pyarray(py), crossings.into_pyarray(py)))
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySystem>()?;
     m.add_function(wrap_pyfunction!(rayleigh_time, m)?)?;
     m.add_function(wrap_pyfunction!(stiffness_from_materials, m)?)?;
+    m.add_function(wrap_pyfunction!(mesh_probe, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -82,6 +82,32 @@ def cone_cylinder_mesh(radius: float, cone_height: float, height: float, *, segm
     return vertices, np.array(tris, dtype=np.int64)
 
 
+def inside_sites(vertices: np.ndarray, triangles: np.ndarray, spacing: float, clearance: float) -> np.ndarray:
+    """Sites of a simple cubic lattice of ``spacing`` over the mesh's bounding box that lie
+    inside the container and at least ``clearance`` from every triangle, ordered from the
+    bottom up (z, then y, then x), shape (N, 3).
+
+    Inside means that a vertical ray from the site downwards crosses the mesh an odd number
+    of times: the interior of a closed mesh, and the space above the floor of a container
+    open at the top (a cup), where a closed-mesh test would have no answer.
+    """
+    from granrust import _core
+
+    if not (spacing > 0 and clearance >= 0):
+        raise SceneError(f"inside_sites needs spacing > 0 and clearance >= 0, got {spacing}, {clearance}")
+    v = np.ascontiguousarray(vertices, dtype=np.float64)
+    t = np.ascontiguousarray(triangles, dtype=np.int64)
+    lo, hi = v.min(axis=0) + clearance, v.max(axis=0) - clearance
+    if np.any(hi < lo):
+        return np.zeros((0, 3))
+    # (the 1e-9 keeps a site that lies exactly at the clearance from the far side)
+    axes = [lo[a] + spacing * np.arange(int((hi[a] - lo[a]) / spacing + 1e-9) + 1) for a in range(3)]
+    z, y, x = np.meshgrid(axes[2], axes[1], axes[0], indexing="ij")
+    sites = np.ascontiguousarray(np.stack([x.ravel(), y.ravel(), z.ravel()], axis=1))
+    distance, crossings = _core.mesh_probe(v, t, sites)
+    return sites[(crossings % 2 == 1) & (distance >= clearance)]
+
+
 def write_stl(path: str, vertices: np.ndarray, triangles: np.ndarray, *, name: str = "granrust") -> None:
     """Write a binary STL file."""
     v = np.asarray(vertices, dtype=np.float64)

@@ -33,6 +33,35 @@ impl Mesh {
         let mesh = TriMesh::new(v, triangles.clone()).map_err(|e| bad(format!("a valid triangle mesh ({e:?})")))?;
         Ok(Self { mesh: Arc::new(mesh) })
     }
+
+    /// Distance from `point` to the closest point of the mesh.
+    pub fn distance(&self, point: &Vec3) -> f64 {
+        self.mesh.distance_to_local_point(Vector::new(point.x, point.y, point.z), false)
+    }
+
+    /// How many triangles the vertical ray from `point` downwards crosses: odd inside a
+    /// closed mesh, and above the floor of a container open at the top. The ray is moved
+    /// sideways by a fixed irrational fraction (about 1e-9) of the mesh's size, so that it
+    /// never runs exactly along an edge or through a vertex of a regular mesh (which would
+    /// count one crossing twice).
+    pub fn crossings_below(&self, point: &Vec3) -> usize {
+        let aabb = self.mesh.local_aabb();
+        let size = (aabb.maxs - aabb.mins).length();
+        let (x, y) = (point.x + size * 1.234_567_9e-9 * 2f64.sqrt(), point.y + size * 0.765_432_1e-9 * 3f64.sqrt());
+        let crosses = |t: &parry3d_f64::shape::Triangle| {
+            let (a, b, c) = (t.a, t.b, t.c);
+            // Barycentric weights of (x, y) in the triangle's projection on the xy plane.
+            let area = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+            if area == 0.0 {
+                return false; // a vertical triangle: the ray runs beside it
+            }
+            let wb = ((x - a.x) * (c.y - a.y) - (c.x - a.x) * (y - a.y)) / area;
+            let wc = ((b.x - a.x) * (y - a.y) - (x - a.x) * (b.y - a.y)) / area;
+            let wa = 1.0 - wb - wc;
+            wa >= 0.0 && wb >= 0.0 && wc >= 0.0 && wa * a.z + wb * b.z + wc * c.z < point.z
+        };
+        self.mesh.triangles().filter(|t| crosses(t)).count()
+    }
 }
 
 impl Surface for Mesh {
@@ -46,5 +75,37 @@ impl Surface for Mesh {
             return None;
         }
         Some((d / dist, r - dist))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The closed unit cube, two triangles a face.
+    fn cube() -> Mesh {
+        let v: Vec<Vec3> = (0..8).map(|k| Vec3::new((k & 1) as f64, ((k >> 1) & 1) as f64, ((k >> 2) & 1) as f64)).collect();
+        let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+        let t = quads.iter().flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]).collect();
+        Mesh::new(&v, t).unwrap()
+    }
+
+    #[test]
+    fn vertical_ray_counts_each_face_once_even_over_a_shared_edge() {
+        let m = cube();
+        // (0.5, 0.5) lies on the diagonal edge shared by the two triangles of the floor and lid.
+        assert_eq!(m.crossings_below(&Vec3::new(0.5, 0.5, 0.5)), 1);
+        assert_eq!(m.crossings_below(&Vec3::new(0.5, 0.5, 1.5)), 2);
+        assert_eq!(m.crossings_below(&Vec3::new(0.5, 0.5, -0.5)), 0);
+        assert_eq!(m.crossings_below(&Vec3::new(1.5, 0.5, 0.5)), 0);
+        assert_eq!(m.crossings_below(&Vec3::new(0.2, 0.7, 0.9)), 1);
+    }
+
+    #[test]
+    fn distance_is_to_the_nearest_face() {
+        let m = cube();
+        assert!((m.distance(&Vec3::new(0.5, 0.5, 0.3)) - 0.3).abs() < 1e-15);
+        assert!((m.distance(&Vec3::new(0.5, 0.5, 1.25)) - 0.25).abs() < 1e-15);
+        assert!((m.distance(&Vec3::new(2.0, 2.0, 0.5)) - 2f64.sqrt()).abs() < 1e-15);
     }
 }
