@@ -32,37 +32,37 @@ pub fn kick_drift(parts: &mut Particles, reference: &[Vec3], domain: &Domain, gr
     let half = 0.5 * dt;
     let Particles { position, velocity, omega, inv_mass, inv_inertia, body, force, torque, .. } = parts;
     let (inv_mass, inv_inertia, body) = (&*inv_mass, &*inv_inertia, &*body);
-    let (max_displacement2, max_speed2, first_bad) = position
+    let (max_displacement2, max_speed2, all_good) = position
         .par_iter_mut()
         .zip(velocity.par_iter_mut())
         .zip(omega.par_iter_mut())
         .zip(force.par_iter_mut().zip(torque.par_iter_mut()))
-        .enumerate()
+        .zip(inv_mass.par_iter().zip(inv_inertia.par_iter()).zip(body.par_iter().zip(reference.par_iter())))
         .with_min_len(MIN_LEN)
-        .map(|(i, (((x, v), w), (f, t)))| {
-            if body[i] == NO_BODY {
-                *v += (*f * inv_mass[i] + gravity) * half;
-                *w += *t * (half * inv_inertia[i]);
+        .map(|((((x, v), w), (f, t)), ((inv_m, inv_i), (b, x0)))| {
+            if *b == NO_BODY {
+                *v += (*f * *inv_m + gravity) * half;
+                *w += *t * (half * inv_i);
                 *x += *v * dt;
             }
             *f = Vec3::zeros();
             *t = Vec3::zeros();
-            let bad = if !(x[0].is_finite() && x[1].is_finite() && x[2].is_finite()) {
-                Some((i, Fault::NonFinite))
-            } else {
-                domain.escaped_axis(x).map(|axis| (i, Fault::Escaped { axis }))
-            };
-            ((*x - reference[i]).norm_squared(), v.norm_squared(), bad)
+            ((*x - x0).norm_squared(), v.norm_squared(), fault(domain, x).is_none())
         })
-        .reduce(|| (0.0, 0.0, None), |a, b| (a.0.max(b.0), a.1.max(b.1), first_of(a.2, b.2)));
-    DriftReport { max_displacement2, max_speed2, bad: first_bad }
+        .reduce(|| (0.0, 0.0, true), |a, b| (a.0.max(b.0), a.1.max(b.1), a.2 && b.2));
+    // Only a failing step looks for the first bad particle.
+    let bad = if all_good { None } else { position.iter().enumerate().find_map(|(i, x)| fault(domain, x).map(|f| (i, f))) };
+    DriftReport { max_displacement2, max_speed2, bad }
 }
 
-fn first_of<T>(a: Option<(usize, T)>, b: Option<(usize, T)>) -> Option<(usize, T)> {
-    match (a, b) {
-        (Some(x), Some(y)) => Some(if x.0 <= y.0 { x } else { y }),
-        (x, None) => x,
-        (None, y) => y,
+/// What is wrong with a position, if anything: not finite, or outside the domain.
+#[inline(always)]
+fn fault(domain: &Domain, x: &Vec3) -> Option<Fault> {
+    if (x * 0.0).sum() != 0.0 {
+        // an infinite or NaN component
+        Some(Fault::NonFinite)
+    } else {
+        domain.escaped_axis(x).map(|axis| Fault::Escaped { axis })
     }
 }
 
@@ -71,18 +71,26 @@ pub fn kick(parts: &mut Particles, gravity: &Vec3, dt: f64) -> Option<usize> {
     let half = 0.5 * dt;
     let Particles { velocity, omega, inv_mass, inv_inertia, body, force, torque, .. } = parts;
     let (inv_mass, inv_inertia, body, force, torque) = (&*inv_mass, &*inv_inertia, &*body, &*force, &*torque);
-    velocity
+    // c * 0 is 0 for a finite c and NaN otherwise: one branch-free test for six components.
+    let finite = |f: &Vec3, t: &Vec3| (f * 0.0 + t * 0.0).sum() == 0.0;
+    let all_finite = velocity
         .par_iter_mut()
         .zip(omega.par_iter_mut())
-        .enumerate()
+        .zip(force.par_iter().zip(torque.par_iter()))
+        .zip(inv_mass.par_iter().zip(inv_inertia.par_iter()).zip(body.par_iter()))
         .with_min_len(MIN_LEN)
-        .filter_map(|(i, (v, w))| {
-            if body[i] == NO_BODY {
-                *v += (force[i] * inv_mass[i] + gravity) * half;
-                *w += torque[i] * (half * inv_inertia[i]);
+        .map(|(((v, w), (f, t)), ((inv_m, inv_i), b))| {
+            if *b == NO_BODY {
+                *v += (*f * *inv_m + gravity) * half;
+                *w += *t * (half * inv_i);
             }
-            let finite = force[i].iter().chain(torque[i].iter()).all(|c| c.is_finite());
-            (!finite).then_some(i)
+            finite(f, t)
         })
-        .min()
+        .reduce(|| true, |a, b| a && b);
+    // Only a failing step looks for the first bad particle.
+    if all_finite {
+        None
+    } else {
+        (0..force.len()).find(|&i| !finite(&force[i], &torque[i]))
+    }
 }

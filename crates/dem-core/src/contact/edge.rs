@@ -102,24 +102,42 @@ pub fn edge_force(p: &ContactParams, reff: f64, meff: f64, delta: f64, vn: f64, 
     let u = vn.abs();
     let scale = reff.sqrt() * u * u.sqrt();
     let root_dt = dt.sqrt();
-    -scale
-        * (damping * meff * p.gamma_n * root_dt * hurwitz_zeta(-0.5, sigma)
-            + p.kn * dt * root_dt * hurwitz_zeta(-1.5, sigma))
+    let (zeta_half, zeta_three_halves) = hurwitz_zeta_pair(sigma);
+    -scale * (damping * meff * p.gamma_n * root_dt * zeta_half + p.kn * dt * root_dt * zeta_three_halves)
 }
 
-/// The Hurwitz zeta function `zeta(s, a) = sum_k (k + a)^(-s)` (analytically continued)
-/// for `s < 1` and `a > 0`: twelve terms summed, then Euler–Maclaurin on the tail with five
-/// Bernoulli terms (absolute error below 1e-12 for `s >= -2`, `a` in (0, 1]).
-fn hurwitz_zeta(s: f64, a: f64) -> f64 {
-    const HEAD: usize = 12;
+/// Terms summed directly before Euler–Maclaurin takes over the tail.
+const HEAD: usize = 12;
+
+/// `(zeta(-1/2, a), zeta(-3/2, a))`, the Hurwitz zeta function `zeta(s, a) = sum_k (k + a)^(-s)`
+/// (analytically continued) at the two orders the edge needs, for `a` in (0, 1]: twelve terms
+/// summed, then Euler–Maclaurin on the tail with five Bernoulli terms (absolute error below
+/// 1e-12). Half-integer powers are square roots times integer powers: no `powf` on the
+/// contact path.
+fn hurwitz_zeta_pair(a: f64) -> (f64, f64) {
+    let (mut half, mut three_halves) = (0.0, 0.0);
+    for k in 0..HEAD {
+        let x = k as f64 + a;
+        let root = x.sqrt();
+        half += root;
+        three_halves += x * root;
+    }
+    let x = a + HEAD as f64;
+    let root = x.sqrt();
+    (half + zeta_tail(-0.5, x, root), three_halves + zeta_tail(-1.5, x, root))
+}
+
+/// Euler–Maclaurin tail `sum_{k >= 0} (x + k)^(-s)` of a half-integer order `s`, with
+/// `root = sqrt(x)`.
+fn zeta_tail(s: f64, x: f64, root: f64) -> f64 {
     // B_2j / (2j)! for j = 1..5.
     const BERNOULLI: [f64; 5] = [1.0 / 12.0, -1.0 / 720.0, 1.0 / 30240.0, -1.0 / 1209600.0, 1.0 / 47900160.0];
-    let mut sum: f64 = (0..HEAD).map(|k| (k as f64 + a).powf(-s)).sum();
-    let x = a + HEAD as f64;
-    sum += x.powf(1.0 - s) / (s - 1.0) + 0.5 * x.powf(-s);
+    // x^e for a half-integer e.
+    let power_of = |e: f64| root * x.powi((e - 0.5).round() as i32);
+    let mut sum = power_of(1.0 - s) / (s - 1.0) + 0.5 * power_of(-s);
     // Rising factorial s (s+1) ... (s+2j-2), times x^(-s-2j+1).
     let mut rising = s;
-    let mut power = x.powf(-s - 1.0);
+    let mut power = power_of(-s - 1.0);
     for (j, b) in BERNOULLI.iter().enumerate() {
         sum += b * rising * power;
         let m = 2.0 * (j as f64 + 1.0);
@@ -139,17 +157,22 @@ mod tests {
 
     #[test]
     fn hurwitz_zeta_matches_known_values() {
-        assert!((hurwitz_zeta(-0.5, 1.0) - ZETA_M_HALF).abs() < 1e-13);
-        assert!((hurwitz_zeta(-1.5, 1.0) - ZETA_M_THREE_HALVES).abs() < 1e-13);
+        let (half, three_halves) = hurwitz_zeta_pair(1.0);
+        assert!((half - ZETA_M_HALF).abs() < 1e-13);
+        assert!((three_halves - ZETA_M_THREE_HALVES).abs() < 1e-13);
         // zeta(s, 1/2) = (2^s - 1) zeta(s).
-        let half = (2f64.powf(-0.5) - 1.0) * ZETA_M_HALF;
-        assert!((hurwitz_zeta(-0.5, 0.5) - half).abs() < 1e-13);
-        // zeta(s, a) = a^(-s) + zeta(s, a + 1), and zeta(s, 0+) = zeta(s, 1).
+        let (half, three_halves) = hurwitz_zeta_pair(0.5);
+        assert!((half - (2f64.powf(-0.5) - 1.0) * ZETA_M_HALF).abs() < 1e-13);
+        assert!((three_halves - (2f64.powf(-1.5) - 1.0) * ZETA_M_THREE_HALVES).abs() < 1e-13);
+        // zeta(s, a) = a^(-s) + zeta(s, a + 1) (beyond the range used, a check of the tail),
+        // and zeta(s, 0+) = zeta(s, 1).
         for a in [0.1f64, 0.37, 0.9] {
-            let shifted = a.powf(0.5) + hurwitz_zeta(-0.5, a + 1.0);
-            assert!((hurwitz_zeta(-0.5, a) - shifted).abs() < 1e-12);
+            let (half, three_halves) = hurwitz_zeta_pair(a);
+            let (half_1, three_halves_1) = hurwitz_zeta_pair(a + 1.0);
+            assert!((half - a.powf(0.5) - half_1).abs() < 1e-12);
+            assert!((three_halves - a.powf(1.5) - three_halves_1).abs() < 1e-12);
         }
-        assert!((hurwitz_zeta(-0.5, 1e-12) - ZETA_M_HALF).abs() < 1e-6);
+        assert!((hurwitz_zeta_pair(1e-12).0 - ZETA_M_HALF).abs() < 1e-6);
     }
 
     #[test]
@@ -163,7 +186,7 @@ mod tests {
             let last = *nodes.last().unwrap();
             let sum: f64 = nodes.iter().map(|t| t.sqrt() * dt).sum::<f64>() - 0.5 * dt * last.sqrt();
             let exact = 2.0 / 3.0 * last.powf(1.5);
-            let predicted = dt.powf(1.5) * hurwitz_zeta(-0.5, sigma);
+            let predicted = dt.powf(1.5) * hurwitz_zeta_pair(sigma).0;
             // What remains is the smooth end's (dt^2 / 12) f'(t) term.
             let remainder = dt * dt / 12.0 * 0.5 / last.sqrt();
             let left = sum - exact - predicted - remainder;

@@ -83,14 +83,18 @@ fn pass<T: Tangential, const ENERGY: bool, const PERIODIC: bool, const EDGE: boo
         work.zip(image.par_chunks(CHUNK)).for_each(|(((pairs, shears), out), shifts)| {
             out.clear();
             for ((pair, shear), shift) in pairs.iter().zip(shears.iter_mut()).zip(shifts) {
-                out.extend(evaluate::<T, ENERGY, true, EDGE>(parts, table, pair, shift, shear, rules));
+                if let Some(contact) = evaluate::<T, ENERGY, true, EDGE>(parts, table, pair, shift, shear, rules) {
+                    out.push(contact);
+                }
             }
         });
     } else {
         work.for_each(|((pairs, shears), out)| {
             out.clear();
             for (pair, shear) in pairs.iter().zip(shears.iter_mut()) {
-                out.extend(evaluate::<T, ENERGY, false, EDGE>(parts, table, pair, &Vec3::zeros(), shear, rules));
+                if let Some(contact) = evaluate::<T, ENERGY, false, EDGE>(parts, table, pair, &Vec3::zeros(), shear, rules) {
+                    out.push(contact);
+                }
             }
         });
     }
@@ -108,7 +112,9 @@ fn evaluate<T: Tangential, const ENERGY: bool, const PERIODIC: bool, const EDGE:
     let (i, j) = (pair[0] as usize, pair[1] as usize);
     let d = if PERIODIC { p.position[i] - p.position[j] + shift } else { p.position[i] - p.position[j] };
     let dist2 = d.norm_squared();
-    let (ri, rj) = (p.radius[i], p.radius[j]);
+    // Sliced to the positions' length, so that their bounds checks cover the radii too.
+    let radius = &p.radius[..p.position.len()];
+    let (ri, rj) = (radius[i], radius[j]);
     let sum = ri + rj;
     let touching = dist2 < sum * sum;
     if !touching {
