@@ -17,6 +17,9 @@ pub struct CellGrid {
     /// increasing order: visiting them in that order visits particles in slot order.
     around_start: Vec<u32>,
     around: Vec<u32>,
+    /// Whether a cell's neighbourhood reaches across a periodic boundary (only those
+    /// cells need minimum-image distances).
+    wraps: Vec<bool>,
 }
 
 impl CellGrid {
@@ -34,6 +37,7 @@ impl CellGrid {
                     periodic: domain.periodic,
                     around_start: vec![0],
                     around: Vec::new(),
+                    wraps: Vec::new(),
                 };
                 grid.tabulate_neighbourhoods();
                 return grid;
@@ -75,12 +79,21 @@ impl CellGrid {
         &self.around[self.around_start[cell] as usize..self.around_start[cell + 1] as usize]
     }
 
+    /// Whether the neighbourhood of `cell` reaches across a periodic boundary.
+    pub fn wraps(&self, cell: usize) -> bool {
+        self.wraps[cell]
+    }
+
     fn tabulate_neighbourhoods(&mut self) {
         let mut cells = Vec::with_capacity(27);
         for z in 0..self.dims[2] {
             for y in 0..self.dims[1] {
                 for x in 0..self.dims[0] {
-                    self.neighbourhood([x, y, z], &mut cells);
+                    let c = [x, y, z];
+                    // A neighbour index outside the grid on a periodic axis is an image.
+                    let wraps = (0..3).any(|a| self.periodic[a] && (c[a] == 0 || c[a] + 1 == self.dims[a]));
+                    self.wraps.push(wraps);
+                    self.neighbourhood(c, &mut cells);
                     cells.sort_unstable();
                     self.around.extend(cells.iter().map(|&c| c as u32));
                     self.around_start.push(self.around.len() as u32);

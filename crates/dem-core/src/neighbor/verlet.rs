@@ -8,6 +8,38 @@ use super::cell_list::CellGrid;
 use crate::boundary::Domain;
 use crate::state::{Particles, Vec3, NO_BODY};
 
+/// Add the pairs (i, j > i) within the cut-off of grain `i` from the cells around its
+/// cell; `WRAP` when those cells reach across a periodic boundary.
+#[inline(always)]
+fn pairs_of<const WRAP: bool>(
+    i: usize,
+    cells: &[u32],
+    parts: &Particles,
+    domain: &Domain,
+    cell_start: &[u32],
+    skin: f64,
+    pairs: &mut Vec<[u32; 2]>,
+) {
+    let xi = parts.position[i];
+    let reach_i = parts.radius[i] + skin;
+    let body_i = parts.body[i];
+    for &other in cells {
+        let other = other as usize;
+        // Grains are sorted by cell, so cells wholly before i hold only j < i.
+        let from = (cell_start[other] as usize).max(i + 1);
+        for j in from..cell_start[other + 1] as usize {
+            if body_i != NO_BODY && body_i == parts.body[j] {
+                continue;
+            }
+            let d = if WRAP { domain.minimum_image(xi - parts.position[j]) } else { xi - parts.position[j] };
+            let cut = reach_i + parts.radius[j];
+            if d.norm_squared() < cut * cut {
+                pairs.push([i as u32, j as u32]);
+            }
+        }
+    }
+}
+
 /// Minimum-image shift of each pair at positions `x` (empty without periodic axes).
 fn periodic_images(pairs: &[[u32; 2]], x: &[Vec3], domain: &Domain) -> Vec<Vec3> {
     if !domain.any_periodic() {
@@ -63,21 +95,10 @@ impl PairList {
                     }
                     let cells = grid.around(cell);
                     for i in first..last {
-                        let xi = parts.position[i];
-                        for &other in cells {
-                            let other = other as usize;
-                            // Grains are sorted by cell, so cells wholly before i hold only j < i.
-                            let from = (cell_start[other] as usize).max(i + 1);
-                            for j in from..cell_start[other + 1] as usize {
-                                if parts.body[i] != NO_BODY && parts.body[i] == parts.body[j] {
-                                    continue;
-                                }
-                                let d = domain.minimum_image(xi - parts.position[j]);
-                                let cut = parts.radius[i] + parts.radius[j] + skin;
-                                if d.norm_squared() < cut * cut {
-                                    pairs.push([i as u32, j as u32]);
-                                }
-                            }
+                        if grid.wraps(cell) {
+                            pairs_of::<true>(i, cells, parts, domain, cell_start, skin, &mut pairs);
+                        } else {
+                            pairs_of::<false>(i, cells, parts, domain, cell_start, skin, &mut pairs);
                         }
                     }
                 }

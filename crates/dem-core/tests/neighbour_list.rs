@@ -1,0 +1,105 @@
+//! The Verlet list against a brute-force search: every pair within r_i + r_j + skin
+//! (minimum image on the periodic axes) and no other, for a polydisperse packing in a box
+//! periodic along x and y, at the first build and after the grains have moved.
+
+use std::collections::BTreeSet;
+
+use dem_core::{Convention, ContactParams, Domain, Drive, PairTable, RebuildPolicy, System, SystemConfig, Tracking, Vec3};
+
+/// Tiny deterministic generator (xorshift), uniform in [0, 1).
+struct Rng(u64);
+
+impl Rng {
+    fn uniform(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+const R_MAX: f64 = 0.002;
+
+fn packing() -> (System, Vec<f64>) {
+    let mut rng = Rng(0x2545_F491_4F6C_DD1D);
+    let spacing = 2.05 * R_MAX;
+    let (nx, ny, nz) = (7usize, 6usize, 5usize);
+    let (mut position, mut radius, mut velocity) = (Vec::new(), Vec::new(), Vec::new());
+    for z in 0..nz {
+        for y in 0..ny {
+            for x in 0..nx {
+                let jitter = |rng: &mut Rng| 0.04 * R_MAX * (rng.uniform() - 0.5);
+                position.push(Vec3::new(
+                    (x as f64 + 0.5) * spacing + jitter(&mut rng),
+                    (y as f64 + 0.5) * spacing + jitter(&mut rng),
+                    (z as f64 + 1.0) * spacing + jitter(&mut rng),
+                ));
+                radius.push(R_MAX * (0.85 + 0.15 * rng.uniform()));
+                velocity.push(Vec3::new(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5) * 0.3);
+            }
+        }
+    }
+    let n = position.len();
+    let hi = Vec3::new(nx as f64 * spacing, ny as f64 * spacing, (nz as f64 + 1.0) * spacing);
+    let params = ContactParams { kn: 153e6, kt: 190e6, gamma_n: 3.1e4, gamma_t: 9.3e3, mu: 0.5, clip_attraction: false };
+    let system = System::new(SystemConfig {
+        position,
+        velocity,
+        omega: vec![Vec3::zeros(); n],
+        radius: radius.clone(),
+        mass: radius.iter().map(|r| 8000.0 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)).collect(),
+        species: vec![0; n],
+        table: PairTable::new(1, vec![params]).unwrap(),
+        walls: vec![],
+        drive: Drive::Static,
+        clumps: vec![],
+        lid: None,
+        tracking: Tracking::default(),
+        gravity: Vec3::zeros(),
+        domain: Domain { lo: Vec3::zeros(), hi, periodic: [true, true, false] },
+        dt: 1e-6,
+        skin: Some(0.2 * R_MAX),
+        threads: 1,
+        max_initial_overlap: 0.02,
+        rebuild: RebuildPolicy::Auto,
+        convention: Convention::Granrust,
+        edge_correction: true,
+        start_time: 0.0,
+    })
+    .unwrap();
+    (system, radius)
+}
+
+/// (pairs of the list, pairs of the brute-force search), both as ordered tag pairs.
+fn both_lists(system: &System, radius_by_tag: &[f64]) -> (BTreeSet<(u32, u32)>, BTreeSet<(u32, u32)>) {
+    let snap = system.snapshot();
+    let tag = &snap.tag;
+    let ordered = |a: u32, b: u32| (a.min(b), a.max(b));
+    let listed = snap.pairs.iter().map(|p| ordered(tag[p[0] as usize], tag[p[1] as usize])).collect();
+    let mut brute = BTreeSet::new();
+    let (x, n) = (&snap.reference, snap.reference.len());
+    for i in 0..n {
+        for j in i + 1..n {
+            let d = system.domain().minimum_image(x[i] - x[j]);
+            let cut = radius_by_tag[tag[i] as usize] + radius_by_tag[tag[j] as usize] + system.skin();
+            if d.norm() < cut {
+                brute.insert(ordered(tag[i], tag[j]));
+            }
+        }
+    }
+    (listed, brute)
+}
+
+#[test]
+fn verlet_list_holds_exactly_the_pairs_within_the_cut_off() {
+    let (mut system, radius) = packing();
+    let (listed, brute) = both_lists(&system, &radius);
+    assert!(brute.len() > 200, "the packing should have many close pairs, has {}", brute.len());
+    assert_eq!(listed, brute);
+    // Grains cross the periodic faces and the list is rebuilt several times.
+    let builds = system.neighbour_builds();
+    system.run(3000).unwrap();
+    assert!(system.neighbour_builds() > builds + 2);
+    let (listed, brute) = both_lists(&system, &radius);
+    assert_eq!(listed, brute);
+}
