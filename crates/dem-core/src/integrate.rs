@@ -58,8 +58,7 @@ pub fn kick_drift(parts: &mut Particles, reference: &[Vec3], domain: &Domain, gr
 /// What is wrong with a position, if anything: not finite, or outside the domain.
 #[inline(always)]
 fn fault(domain: &Domain, x: &Vec3) -> Option<Fault> {
-    if (x * 0.0).sum() != 0.0 {
-        // an infinite or NaN component
+    if !(x[0].is_finite() && x[1].is_finite() && x[2].is_finite()) {
         Some(Fault::NonFinite)
     } else {
         domain.escaped_axis(x).map(|axis| Fault::Escaped { axis })
@@ -71,8 +70,7 @@ pub fn kick(parts: &mut Particles, gravity: &Vec3, dt: f64) -> Option<usize> {
     let half = 0.5 * dt;
     let Particles { velocity, omega, inv_mass, inv_inertia, body, force, torque, .. } = parts;
     let (inv_mass, inv_inertia, body, force, torque) = (&*inv_mass, &*inv_inertia, &*body, &*force, &*torque);
-    // c * 0 is 0 for a finite c and NaN otherwise: one branch-free test for six components.
-    let finite = |f: &Vec3, t: &Vec3| (f * 0.0 + t * 0.0).sum() == 0.0;
+    let finite = |f: &Vec3, t: &Vec3| f.iter().chain(t.iter()).all(|c| c.is_finite());
     let all_finite = velocity
         .par_iter_mut()
         .zip(omega.par_iter_mut())
