@@ -112,3 +112,39 @@ def test_inside_sites_of_a_cup_stay_in_the_cup():
     assert np.all(is_kept[clearly_in])
     assert not np.any(is_kept[clearly_out])
 
+
+
+def test_grains_in_a_mesh_box_move_as_in_the_plane_box():
+    """60 grains bouncing in an open box, its five faces as planes or as one mesh: the same
+    trajectories to 1e-9 over 1500 steps. Most grains are far from the mesh most of the time
+    and skip its query (the gaps cached at each neighbour build); a wrong skip would show
+    here as a missed wall contact."""
+    from granrust.scenes.mesh import box_mesh
+
+    lo, hi = (0.0, 0.0, 0.0), (0.02, 0.02, 0.03)
+    rng = np.random.default_rng(3)
+    sites = np.stack(np.meshgrid(np.arange(4), np.arange(4), np.arange(4), indexing="ij"), -1).reshape(-1, 3)[:60]
+    pos = 0.003 + sites * 0.0045 + rng.uniform(-2e-4, 2e-4, (60, 3))
+    vel = rng.normal(0.0, 0.3, (60, 3))
+    planes = [PlaneWall(point=lo, normal=(0.0, 0.0, 1.0), params=TABLE_A1.wall),
+              PlaneWall(point=lo, normal=(1.0, 0.0, 0.0), params=TABLE_A1.wall),
+              PlaneWall(point=lo, normal=(0.0, 1.0, 0.0), params=TABLE_A1.wall),
+              PlaneWall(point=hi, normal=(-1.0, 0.0, 0.0), params=TABLE_A1.wall),
+              PlaneWall(point=hi, normal=(0.0, -1.0, 0.0), params=TABLE_A1.wall)]
+    v, t = box_mesh(lo, hi)
+    mesh = [MeshWall(vertices=v, triangles=t, params=TABLE_A1.wall)]
+
+    def run(walls):
+        s = System(pos, R, contacts=TABLE_A1.grain, velocities=vel, walls=walls, domain=((-0.01, -0.01, -0.01), (0.03, 0.03, 0.05)))
+        touched = np.zeros(len(pos), dtype=bool)
+        for _ in range(30):
+            s.run(50)
+            x = s.position
+            touched |= (x < R).any(axis=1) | (x[:, :2] > 0.02 - R).any(axis=1)
+        return s.position.copy(), s.velocity.copy(), int(touched.sum())
+
+    (xa, va, touched), (xb, vb, _) = run(planes), run(mesh)
+    print(f"\n{touched} grains touched a wall; max |dx| {np.max(np.abs(xa - xb)):.1e} m, |dv| {np.max(np.abs(va - vb)):.1e} m/s")
+    assert touched > 10  # grains do reach the walls
+    assert np.max(np.abs(xa - xb)) <= 1e-9 * R
+    assert np.max(np.abs(va - vb)) <= 1e-9 * 0.3

@@ -111,6 +111,9 @@ impl System {
         self.reference.clone_from(&s.reference);
         self.list = PairList::from_parts(s.pairs.clone(), s.shear.clone(), &s.reference, &self.domain);
         self.wall_shear.clone_from(&s.wall_shear);
+        for gaps in &mut self.wall_gaps {
+            gaps.invalidate();
+        }
         if let Drive::Noise(n) = &mut self.drive {
             if s.drive_phasor.len() != n.phasor.len() {
                 return bad(format!("{} drive phasors, the noise drive has {}", s.drive_phasor.len(), n.phasor.len()));

@@ -15,7 +15,7 @@ use crate::state::{Particles, Vec3, NO_BODY};
 use crate::body::{Clump, ClumpSpec, Lid};
 use crate::observe::{Trackers, Tracking};
 use crate::observe::trackers_impl::{CollectiveTracker, EnergyTracker};
-use crate::wall::{wall_forces, Drive, Shape, Wall, WallRecord};
+use crate::wall::{wall_forces, Drive, MeshGaps, Shape, Wall, WallRecord};
 
 /// When the Verlet list is rebuilt.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -101,6 +101,8 @@ pub struct System {
     pub(crate) drive_now: (Vec3, Vec3),
     /// Shear history of each wall with each particle, `wall_shear[w][slot]`.
     pub(crate) wall_shear: Vec<Vec<Vec3>>,
+    /// Grain gaps to each mesh wall at the last neighbour build (unused for other shapes).
+    pub(crate) wall_gaps: Vec<MeshGaps>,
     /// Walls whose force on each grain is written every step (lid, wall_force, energy).
     pub(crate) recorded: Vec<bool>,
     /// Per wall and slot: normal and tangential force on the grain, dissipated energy.
@@ -183,6 +185,7 @@ impl System {
         let mut system = Self {
             grid: CellGrid::new(&cfg.domain, range, n),
             wall_shear: vec![vec![Vec3::zeros(); n]; cfg.walls.len()],
+            wall_gaps: vec![MeshGaps::default(); cfg.walls.len()],
             wall_record: vec![Vec::new(); cfg.walls.len()],
             wall_dissipated: vec![Vec::new(); cfg.walls.len()],
             recorded,
@@ -432,8 +435,8 @@ impl System {
         let energy = self.trackers.energy.is_some();
         let n = self.parts.len();
         let Self {
-            parts, domain, table, walls, wall_shear, list, buffers, pool, friction, times, convention, drive_now, lid,
-            recorded, wall_record, wall_dissipated, ..
+            parts, domain, table, walls, wall_shear, wall_gaps, list, buffers, pool, friction, times, convention, drive_now,
+            lid, recorded, wall_record, wall_dissipated, skin, ..
         } = self;
         // Damping on the end-of-step velocity (granrust) or the half-step one (LAMMPS); at
         // set-up the velocities are already those of the current time.
@@ -467,7 +470,10 @@ impl System {
                 } else {
                     None
                 };
-                wall_forces(wall, motion, parts, &mut wall_shear[w], record, &rule);
+                if let Shape::Mesh(mesh) = &wall.shape {
+                    wall_gaps[w].refresh(mesh, motion.0, parts);
+                }
+                wall_forces(wall, motion, parts, &mut wall_shear[w], record, &rule, (&wall_gaps[w], *skin));
             }
             times.walls += paired.elapsed().as_secs_f64();
         });
@@ -498,6 +504,9 @@ impl System {
         }
         let Self { parts, domain, grid, skin, pool, .. } = self;
         let mut list = pool.install(|| PairList::build(parts, domain, grid, &cell_start, *skin));
+        for gaps in &mut self.wall_gaps {
+            gaps.invalidate();
+        }
         list.restore(parts, &memory);
         self.list = list;
         self.reference = self.parts.position.clone();

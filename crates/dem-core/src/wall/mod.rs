@@ -12,7 +12,7 @@ pub use cone::Cone;
 pub use cylinder::Cylinder;
 pub use mesh::Mesh;
 pub use motion::{Drive, NoiseDrive};
-pub use pass::{wall_forces, WallRecord};
+pub use pass::{wall_forces, MeshGaps, WallRecord};
 pub use plane::Plane;
 
 use crate::species::ContactParams;

@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 
-use super::{Shape, Surface, Wall};
+use super::{Mesh, Shape, Surface, Wall};
 use crate::contact::{
     add_edge, hertz_mindlin, shear_time, ContactGeometry, ContactOutput, Kinematics, MindlinHistory, NoFriction, StepRule, Tangential,
 };
@@ -19,10 +19,46 @@ pub struct WallRecord<'a> {
     pub dissipated: &'a mut [f64],
 }
 
+/// Gaps between the grains and a mesh wall, taken at the last neighbour build: a grain whose
+/// gap then exceeded the skin plus the wall's travel since cannot touch the wall now (it has
+/// moved less than a skin since), and skips the mesh query, the costly part of a mesh wall.
+#[derive(Debug, Clone, Default)]
+pub struct MeshGaps {
+    /// Distance from each grain's centre to the mesh, minus its radius (internal slots).
+    gap: Vec<f64>,
+    /// The wall's displacement when the gaps were taken.
+    offset: Vec3,
+    /// False until taken, and after grains were moved or re-sorted.
+    valid: bool,
+}
+
+impl MeshGaps {
+    /// Forget the gaps (after a re-sort or a restore).
+    pub fn invalidate(&mut self) {
+        self.valid = false;
+    }
+
+    /// Take the gaps now, if they are not valid.
+    pub fn refresh(&mut self, mesh: &Mesh, offset: Vec3, parts: &Particles) {
+        if self.valid {
+            return;
+        }
+        self.gap = parts.position.par_iter().zip(parts.radius.par_iter()).map(|(x, r)| mesh.distance(&(x - offset)) - r).collect();
+        self.offset = offset;
+        self.valid = true;
+    }
+
+    /// The gaps, and the largest of them that can have closed since they were taken.
+    fn bound(&self, offset: Vec3, skin: f64) -> (&[f64], f64) {
+        (&self.gap, skin + (offset - self.offset).norm())
+    }
+}
+
 /// Add the forces and torques of `wall` to every particle it touches, updating the
 /// per-particle shear histories of this wall (`shear[i]` for internal slot `i`).
 /// `motion` is the wall's displacement from rest and velocity now. With `record`, the
-/// force on each grain and the dissipated energy are written there.
+/// force on each grain and the dissipated energy are written there. A mesh wall comes with
+/// its gaps (`gaps`, refreshed) and the neighbour skin, to skip the grains far from it.
 pub fn wall_forces(
     wall: &Wall,
     motion: (Vec3, Vec3),
@@ -30,15 +66,23 @@ pub fn wall_forces(
     shear: &mut [Vec3],
     record: Option<WallRecord<'_>>,
     rule: &StepRule,
+    gaps: (&MeshGaps, f64),
 ) {
     let friction = wall.has_friction();
     // The wall's own speed adds to how far a grain and the surface can part in a step.
     let reach = rule.edge_reach.map(|r| r + motion.1.norm() * rule.dt);
+    let far = match &wall.shape {
+        Shape::Mesh(_) => {
+            let (gap, slack) = gaps.0.bound(motion.0, gaps.1);
+            Some((gap, slack + reach.unwrap_or(0.0)))
+        }
+        _ => None,
+    };
     macro_rules! dispatch {
         ($s:expr, $t:ty, $edge:literal) => {
             match record {
-                None => pass::<_, $t, $edge>(wall, $s, motion, parts, shear, rule, reach.unwrap_or(0.0)),
-                Some(r) => pass_recorded::<_, $t, $edge>(wall, $s, motion, parts, shear, r, rule, reach.unwrap_or(0.0)),
+                None => pass::<_, $t, $edge>(wall, $s, motion, parts, shear, rule, reach.unwrap_or(0.0), far),
+                Some(r) => pass_recorded::<_, $t, $edge>(wall, $s, motion, parts, shear, r, rule, reach.unwrap_or(0.0), far),
             }
         };
         ($s:expr) => {
@@ -97,6 +141,21 @@ fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool, const EDGE: bool
     (touching || out.force != Vec3::zeros()).then_some((normal, out))
 }
 
+/// Whether grain `i` is certainly out of the wall's reach (`far`: the cached gaps and the
+/// largest that can have closed); its history with the wall, if any, then ends.
+#[inline(always)]
+fn out_of_reach<T: Tangential>(far: Option<(&[f64], f64)>, i: usize, shear: &mut Vec3) -> bool {
+    let Some((gap, slack)) = far else {
+        return false;
+    };
+    let out = gap[i] > slack;
+    if out && T::ACTIVE && *shear != Vec3::zeros() {
+        *shear = Vec3::zeros();
+    }
+    out
+}
+
+#[allow(clippy::too_many_arguments)]
 fn pass<S: Surface, T: Tangential, const EDGE: bool>(
     wall: &Wall,
     surface: &S,
@@ -105,6 +164,7 @@ fn pass<S: Surface, T: Tangential, const EDGE: bool>(
     shear: &mut [Vec3],
     rule: &StepRule,
     reach: f64,
+    far: Option<(&[f64], f64)>,
 ) {
     let Particles { position, velocity, omega, radius, mass, force, torque, .. } = parts;
     force
@@ -114,6 +174,9 @@ fn pass<S: Surface, T: Tangential, const EDGE: bool>(
         .enumerate()
         .with_min_len(MIN_LEN)
         .for_each(|(i, ((f, tq), s))| {
+            if out_of_reach::<T>(far, i, s) {
+                return;
+            }
             let grain = (&position[i], &velocity[i], &omega[i], radius[i], mass[i]);
             if let Some((_, out)) = grain_contact::<S, T, false, EDGE>(wall, surface, motion, grain, s, rule, reach) {
                 *f += out.force;
@@ -136,6 +199,7 @@ fn pass_recorded<S: Surface, T: Tangential, const EDGE: bool>(
     record: WallRecord<'_>,
     rule: &StepRule,
     reach: f64,
+    far: Option<(&[f64], f64)>,
 ) {
     let Particles { position, velocity, omega, radius, mass, force, torque, .. } = parts;
     force
@@ -146,6 +210,10 @@ fn pass_recorded<S: Surface, T: Tangential, const EDGE: bool>(
         .enumerate()
         .with_min_len(MIN_LEN)
         .for_each(|(i, (((f, tq), s), (rec, diss)))| {
+            if out_of_reach::<T>(far, i, s) {
+                (*rec, *diss) = ([Vec3::zeros(); 2], 0.0);
+                return;
+            }
             let grain = (&position[i], &velocity[i], &omega[i], radius[i], mass[i]);
             (*rec, *diss) = match grain_contact::<S, T, true, EDGE>(wall, surface, motion, grain, s, rule, reach) {
                 Some((normal, out)) => {
