@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -198,33 +199,14 @@ def test_a_diverging_run_stops_with_step_and_grain_and_its_checkpoint_is_usable(
 
 
 def test_mesh_container_run_resumes_bitwise(tmp_path, monkeypatch):
-    """A run in an STL container, stopped and resumed from another working directory (the
-    resolved scene holds the mesh's absolute path and digest), equals the uninterrupted run."""
-    from granrust.scenes.mesh import cone_cylinder_mesh, write_stl
-
-    write_stl(str(tmp_path / "cup.stl"), *cone_cylinder_mesh(0.02, 0.01, 0.04, segments=32))
-    scene = tmp_path / "cup.toml"
-    scene.write_text("""
-[simulation]
-duration = 0.02
-dt = 1e-5
-seed = 4
-[container]
-kind = "mesh"
-path = "cup.stl"
-[drive]
-kind = "sine"
-frequency = 100.0
-gamma = 3.0
-[grains]
-count = 60
-[record]
-kinetic_energy = 2e-4
-wall_force = 2e-4
-""")
+    """A run in an STL container (examples/mesh_cup.toml, 60 grains), stopped and resumed from
+    another working directory (the resolved scene holds the mesh's absolute path and digest),
+    equals the uninterrupted run."""
+    example = Path(__file__).resolve().parents[1] / "examples" / "mesh_cup.toml"
+    short = {"grains.count": 60, "simulation.duration": 0.02}
     ref, out = str(tmp_path / "ref.h5"), str(tmp_path / "run.h5")
-    assert driver.execute(str(scene), ref, quiet=True).status == "complete"
-    assert driver.execute(str(scene), out, quiet=True, stop_step=777).status == "interrupted"
+    assert driver.execute(str(example), ref, quiet=True, overrides=short).status == "complete"
+    assert driver.execute(str(example), out, quiet=True, overrides=short, stop_step=777).status == "interrupted"
     (tmp_path / "elsewhere").mkdir()
     monkeypatch.chdir(tmp_path / "elsewhere")
     assert driver.execute_resume(out, quiet=True, threads=1).status == "complete"
