@@ -33,3 +33,17 @@ def test_stub_matches_the_compiled_module() -> None:
     assert {n for n in module if not hasattr(_core, n)} == set()
     runtime = {n for n in dir(_core.System) if not n.startswith("_")}
     assert system == runtime
+
+
+def test_stub_signatures_pass_mypy_stubtest() -> None:
+    """mypy's stubtest compares every signature and default of the stub with the compiled
+    module (names, parameters, defaults, final class)."""
+    import subprocess
+    import sys
+    import tempfile
+
+    # Run away from the source tree (the installed module is what is checked; the cache lands there).
+    with tempfile.TemporaryDirectory() as here:
+        result = subprocess.run([sys.executable, "-m", "mypy.stubtest", "granrust._core"], capture_output=True,
+                                text=True, cwd=here)
+    assert result.returncode == 0, result.stdout + result.stderr

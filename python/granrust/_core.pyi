@@ -1,8 +1,10 @@
 """Type stubs of the compiled kernel binding (crates/dem-py). Use granrust.System instead."""
-from typing import Any
+from typing import Any, final
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = ["System", "rayleigh_time", "stiffness_from_materials", "mesh_probe", "__version__"]
 
 __version__: str
 
@@ -12,9 +14,10 @@ def mesh_probe(
     vertices: npt.NDArray[np.float64], triangles: npt.NDArray[np.int64], points: npt.NDArray[np.float64]
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]: ...
 
+@final
 class System:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         position: npt.NDArray[np.float64],
         velocity: npt.NDArray[np.float64],
         omega: npt.NDArray[np.float64],
@@ -35,12 +38,12 @@ class System:
         dt: float,
         skin: float | None = None,
         threads: int = 0,
-        max_initial_overlap: float = 0.02,
+        max_initial_overlap: float = ...,  # dem_core::DEFAULT_MAX_INITIAL_OVERLAP (0.02)
         rebuild_every_step: bool = False,
         start_time: float = 0.0,
         lammps_legacy: bool = False,
         edge_correction: bool = True,
-    ) -> None: ...
+    ) -> System: ...
     def run(self, steps: int) -> None: ...
     n: int
     time: float
