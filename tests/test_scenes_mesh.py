@@ -49,8 +49,11 @@ def test_mesh_plane_bounces_a_grain_like_the_plane(divisions):
     compare(a, b)
 
 
-def test_vibrating_mesh_plane_matches_the_vibrating_plane():
-    motion = SineMotion.from_gamma(3.0, 100.0)
+@pytest.mark.parametrize(("gamma", "frequency"), [(3.0, 100.0), (2.0, 20.0)])
+def test_vibrating_mesh_plane_matches_the_vibrating_plane(gamma, frequency):
+    # At 20 Hz the plate moves by more than a skin between neighbour builds: the mesh pass
+    # then searches the whole mesh instead of each grain's candidate triangles.
+    motion = SineMotion.from_gamma(gamma, frequency)
     plane = PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), params=TABLE_A1.wall, motion=motion)
     v, t = plane_mesh((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 0.025, 2)
     mesh = MeshWall(vertices=v, triangles=t, params=TABLE_A1.wall, motion=motion)

@@ -471,7 +471,7 @@ impl System {
                     None
                 };
                 if let Shape::Mesh(mesh) = &wall.shape {
-                    wall_gaps[w].refresh(mesh, motion.0, parts);
+                    wall_gaps[w].refresh(mesh, motion.0, parts, *skin);
                 }
                 wall_forces(wall, motion, parts, &mut wall_shear[w], record, &rule, (&wall_gaps[w], *skin));
             }

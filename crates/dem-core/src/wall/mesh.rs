@@ -3,6 +3,7 @@
 
 use std::sync::Arc;
 
+use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::math::Vector;
 use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::TriMesh;
@@ -32,6 +33,37 @@ impl Mesh {
         let v = vertices.iter().map(|p| Vector::new(p.x, p.y, p.z)).collect();
         let mesh = TriMesh::new(v, triangles.clone()).map_err(|e| bad(format!("a valid triangle mesh ({e:?})")))?;
         Ok(Self { mesh: Arc::new(mesh) })
+    }
+
+    /// Indices of the triangles whose bounding boxes reach within `range` of `point` (a
+    /// superset of those within that distance), in the order of the mesh's tree.
+    pub fn triangles_near(&self, point: &Vec3, range: f64) -> Vec<u32> {
+        let (c, h) = (Vector::new(point.x, point.y, point.z), Vector::splat(range));
+        let aabb = Aabb::new(c - h, c + h);
+        self.mesh.bvh().intersect_aabb(&aabb).collect()
+    }
+
+    /// The contact of a sphere with the mesh, looking only at the triangles `candidates`
+    /// (which must hold every triangle within `r` of `centre`): the same closest point as
+    /// [`Surface::contact`], without the search through the whole mesh.
+    #[inline]
+    pub fn contact_among(&self, candidates: &[u32], centre: &Vec3, r: f64) -> Option<(Vec3, f64)> {
+        let p = Vector::new(centre.x, centre.y, centre.z);
+        let mut best: Option<(f64, Vector)> = None;
+        for &t in candidates {
+            let point = self.mesh.triangle(t).project_local_point(p, false).point;
+            let dist2 = (p - point).length_squared();
+            if best.is_none_or(|(d2, _)| dist2 < d2) {
+                best = Some((dist2, point));
+            }
+        }
+        let (_, point) = best?;
+        let d = Vec3::new(centre.x - point.x, centre.y - point.y, centre.z - point.z);
+        let dist = d.norm();
+        if dist >= r || dist == 0.0 {
+            return None;
+        }
+        Some((d / dist, r - dist))
     }
 
     /// Distance from `point` to the closest point of the mesh.

@@ -64,6 +64,13 @@ impl Shape {
 pub trait Surface: Sync {
     /// Unit normal (from the surface towards the centre) and overlap, if touching.
     fn contact(&self, centre: &Vec3, radius: f64) -> Option<(Vec3, f64)>;
+
+    /// The same for grain `i` (internal slot): surfaces that keep data per grain (a mesh's
+    /// candidate triangles) use it; the others answer as `contact`.
+    #[inline(always)]
+    fn contact_of(&self, _i: usize, centre: &Vec3, radius: f64) -> Option<(Vec3, f64)> {
+        self.contact(centre, radius)
+    }
 }
 
 /// A wall: its shape, contact parameters, tangential switch, lever-arm rule, and whether

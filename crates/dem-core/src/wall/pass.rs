@@ -19,15 +19,22 @@ pub struct WallRecord<'a> {
     pub dissipated: &'a mut [f64],
 }
 
-/// Gaps between the grains and a mesh wall, taken at the last neighbour build: a grain whose
-/// gap then exceeded the skin plus the wall's travel since cannot touch the wall now (it has
-/// moved less than a skin since), and skips the mesh query, the costly part of a mesh wall.
+/// What a mesh wall keeps per grain from the last neighbour build, when its mesh query is
+/// the costly part of the step. Grains move less than a skin between builds, so a grain
+/// whose gap then exceeded the skin plus the wall's travel since cannot touch the wall now
+/// and skips the query; a grain that was near keeps the triangles within `2 skin` of it,
+/// which hold every triangle it can touch while the wall has moved less than a skin.
 #[derive(Debug, Clone, Default)]
 pub struct MeshGaps {
     /// Distance from each grain's centre to the mesh, minus its radius (internal slots).
     gap: Vec<f64>,
     /// The wall's displacement when the gaps were taken.
     offset: Vec3,
+    /// Candidate triangles of grain `i`: `candidates[start[i]..start[i + 1]]`.
+    start: Vec<u32>,
+    candidates: Vec<u32>,
+    /// How far beyond a grain's radius its candidates reach.
+    range: f64,
     /// False until taken, and after grains were moved or re-sorted.
     valid: bool,
 }
@@ -38,19 +45,52 @@ impl MeshGaps {
         self.valid = false;
     }
 
-    /// Take the gaps now, if they are not valid.
-    pub fn refresh(&mut self, mesh: &Mesh, offset: Vec3, parts: &Particles) {
+    /// Take the gaps and candidates now, if they are not valid.
+    pub fn refresh(&mut self, mesh: &Mesh, offset: Vec3, parts: &Particles, skin: f64) {
         if self.valid {
             return;
         }
-        self.gap = parts.position.par_iter().zip(parts.radius.par_iter()).map(|(x, r)| mesh.distance(&(x - offset)) - r).collect();
-        self.offset = offset;
-        self.valid = true;
+        let range = 2.0 * skin;
+        let near: Vec<(f64, Vec<u32>)> = parts
+            .position
+            .par_iter()
+            .zip(parts.radius.par_iter())
+            .map(|(x, r)| {
+                let centre = x - offset;
+                let gap = mesh.distance(&centre) - r;
+                (gap, if gap <= range { mesh.triangles_near(&centre, r + range) } else { Vec::new() })
+            })
+            .collect();
+        self.gap = near.iter().map(|(g, _)| *g).collect();
+        self.start = std::iter::once(0).chain(near.iter().scan(0u32, |end, (_, c)| {
+            *end += c.len() as u32;
+            Some(*end)
+        })).collect();
+        self.candidates = near.into_iter().flat_map(|(_, c)| c).collect();
+        (self.offset, self.range, self.valid) = (offset, range, true);
     }
 
     /// The gaps, and the largest of them that can have closed since they were taken.
     fn bound(&self, offset: Vec3, skin: f64) -> (&[f64], f64) {
         (&self.gap, skin + (offset - self.offset).norm())
+    }
+}
+
+/// A mesh seen through the candidate triangles of each grain.
+struct NearMesh<'a> {
+    mesh: &'a Mesh,
+    gaps: &'a MeshGaps,
+}
+
+impl Surface for NearMesh<'_> {
+    fn contact(&self, centre: &Vec3, radius: f64) -> Option<(Vec3, f64)> {
+        self.mesh.contact(centre, radius)
+    }
+
+    #[inline]
+    fn contact_of(&self, i: usize, centre: &Vec3, radius: f64) -> Option<(Vec3, f64)> {
+        let g = self.gaps;
+        self.mesh.contact_among(&g.candidates[g.start[i] as usize..g.start[i + 1] as usize], centre, radius)
     }
 }
 
@@ -78,6 +118,11 @@ pub fn wall_forces(
         }
         _ => None,
     };
+    // The candidates hold every triangle a grain can reach while it is within their range.
+    let near = far.filter(|(_, slack)| *slack <= gaps.0.range).and(match &wall.shape {
+        Shape::Mesh(mesh) => Some(NearMesh { mesh, gaps: gaps.0 }),
+        _ => None,
+    });
     macro_rules! dispatch {
         ($s:expr, $t:ty, $edge:literal) => {
             match record {
@@ -98,7 +143,10 @@ pub fn wall_forces(
         Shape::Plane(s) => dispatch!(s),
         Shape::Cylinder(s) => dispatch!(s),
         Shape::Cone(s) => dispatch!(s),
-        Shape::Mesh(s) => dispatch!(s),
+        Shape::Mesh(s) => match &near {
+            Some(near) => dispatch!(near),
+            None => dispatch!(s),
+        },
     }
 }
 
@@ -106,9 +154,11 @@ pub fn wall_forces(
 /// (then the grain's history with this wall ends). With `EDGE`, a grain that left the
 /// surface during the step (within `reach` of it) gets the release correction.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool, const EDGE: bool>(
     wall: &Wall,
     surface: &S,
+    i: usize,
     (offset, wall_velocity): (Vec3, Vec3),
     p: (&Vec3, &Vec3, &Vec3, f64, f64),
     shear: &mut Vec3,
@@ -119,7 +169,7 @@ fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool, const EDGE: bool
     // Every surface's overlap is linear in the radius: asking with `r + reach` finds the
     // grains up to `reach` away, with the same normal.
     let probe = if EDGE { r + reach } else { r };
-    let found = surface.contact(&(position - offset), probe).map(|(n, d)| (n, d - (probe - r)));
+    let found = surface.contact_of(i, &(position - offset), probe).map(|(n, d)| (n, d - (probe - r)));
     let touching = matches!(found, Some((_, delta)) if delta > 0.0);
     if T::ACTIVE && !touching {
         *shear = Vec3::zeros();
@@ -178,7 +228,7 @@ fn pass<S: Surface, T: Tangential, const EDGE: bool>(
                 return;
             }
             let grain = (&position[i], &velocity[i], &omega[i], radius[i], mass[i]);
-            if let Some((_, out)) = grain_contact::<S, T, false, EDGE>(wall, surface, motion, grain, s, rule, reach) {
+            if let Some((_, out)) = grain_contact::<S, T, false, EDGE>(wall, surface, i, motion, grain, s, rule, reach) {
                 *f += out.force;
                 if T::ACTIVE {
                     *tq += out.torque_i;
@@ -215,7 +265,7 @@ fn pass_recorded<S: Surface, T: Tangential, const EDGE: bool>(
                 return;
             }
             let grain = (&position[i], &velocity[i], &omega[i], radius[i], mass[i]);
-            (*rec, *diss) = match grain_contact::<S, T, true, EDGE>(wall, surface, motion, grain, s, rule, reach) {
+            (*rec, *diss) = match grain_contact::<S, T, true, EDGE>(wall, surface, i, motion, grain, s, rule, reach) {
                 Some((normal, out)) => {
                     *f += out.force;
                     if T::ACTIVE {
