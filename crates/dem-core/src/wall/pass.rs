@@ -98,7 +98,8 @@ impl Surface for NearMesh<'_> {
 /// per-particle shear histories of this wall (`shear[i]` for internal slot `i`).
 /// `motion` is the wall's displacement from rest and velocity now. With `record`, the
 /// force on each grain and the dissipated energy are written there. A mesh wall comes with
-/// its gaps (`gaps`, refreshed) and the neighbour skin, to skip the grains far from it.
+/// its per-grain cache (`gaps`, refreshed) and the neighbour skin, which bounds how far a
+/// grain has moved since the cache was taken (the list is rebuilt at half a skin).
 pub fn wall_forces(
     wall: &Wall,
     motion: (Vec3, Vec3),
@@ -118,11 +119,12 @@ pub fn wall_forces(
         }
         _ => None,
     };
-    // The candidates hold every triangle a grain can reach while it is within their range.
-    let near = far.filter(|(_, slack)| *slack <= gaps.0.range).and(match &wall.shape {
-        Shape::Mesh(mesh) => Some(NearMesh { mesh, gaps: gaps.0 }),
+    // The candidates hold every triangle a grain can reach while the gap that can have
+    // closed stays within their range; beyond it, the whole mesh is searched.
+    let near = match (&wall.shape, far) {
+        (Shape::Mesh(mesh), Some((_, slack))) if slack <= gaps.0.range => Some(NearMesh { mesh, gaps: gaps.0 }),
         _ => None,
-    });
+    };
     macro_rules! dispatch {
         ($s:expr, $t:ty, $edge:literal) => {
             match record {
