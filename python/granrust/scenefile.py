@@ -422,17 +422,17 @@ def _resolve_mesh_file(t: _Table, base: Path) -> dict:
 
 def _read_mesh(path: Path, where: str) -> tuple[str, np.ndarray, np.ndarray]:
     """(sha256 of the file, vertices, triangles) of an STL file; errors start with ``where``."""
-    from granrust.system import read_stl
+    from granrust.system import parse_stl
 
     try:
-        digest = hashlib.sha256(path.read_bytes()).hexdigest()
+        data = path.read_bytes()
     except OSError as exc:
         raise SceneError(f"{where}: cannot read {path}: {exc.strerror}") from None
     try:
-        vertices, triangles = read_stl(str(path))
+        vertices, triangles = parse_stl(data, str(path))
     except SceneError as exc:
         raise SceneError(f"{where}: {exc}") from None
-    return digest, vertices, triangles
+    return hashlib.sha256(data).hexdigest(), vertices, triangles
 
 
 def _resolve_drive(raw: Any, container: str) -> dict:
@@ -738,8 +738,12 @@ def _contacts(r: dict) -> Any:
     return table
 
 
+def _grain_species_index(r: dict) -> int:
+    return [s["name"] for s in r["species"]].index(r["grains"]["species"])
+
+
 def _grain_species(r: dict) -> dict:
-    return r["species"][[s["name"] for s in r["species"]].index(r["grains"]["species"])]
+    return r["species"][_grain_species_index(r)]
 
 
 def _thesis_parameters(r: dict) -> Any:
@@ -853,12 +857,8 @@ def _build_plane_container(r: dict, threads: int) -> Built:
     velocities of ``velocity_sigma``."""
     from granrust import system as gs
 
-    c, g, sim = r["container"], r["grains"], r["simulation"]
-    rng = np.random.default_rng(sim["seed"])
-    names = [s["name"] for s in r["species"]]
-    si = names.index(g["species"])
-    species = r["species"][si]
-    radii = _radii(species, g["count"], rng)
+    c, g = r["container"], r["grains"]
+    rng, radii = _seeded_radii(r)
     rmax = float(radii.max())
     if c["kind"] == "quasi2d":
         gap = c["gap"] if c["gap"] is not None else 2 * rmax
@@ -934,10 +934,8 @@ def _build_mesh_container(r: dict, threads: int) -> Built:
     from granrust import system as gs
     from granrust.scenes.mesh import inside_sites
 
-    c, g, sim = r["container"], r["grains"], r["simulation"]
-    rng = np.random.default_rng(sim["seed"])
-    species = r["species"][[s["name"] for s in r["species"]].index(g["species"])]
-    radii = _radii(species, g["count"], rng)
+    c, g = r["container"], r["grains"]
+    rng, radii = _seeded_radii(r)
     rmax = float(radii.max())
     vertices, triangles = _mesh_file(c)
     spacing = 2 * rmax * (1.05 if g["fill"] == "pour" else 1.001)
@@ -988,7 +986,7 @@ def _grain_system(r: dict, threads: int, rng: np.random.Generator, radii: np.nda
     from granrust.scenes.drive import initial_displacement
 
     g, sim = r["grains"], r["simulation"]
-    si = [s["name"] for s in r["species"]].index(g["species"])
+    si = _grain_species_index(r)
     species = r["species"][si]
     motion = _motion(r)
     if motion is not None:
@@ -1022,6 +1020,12 @@ def _grain_system(r: dict, threads: int, rng: np.random.Generator, radii: np.nda
         domain=(tuple(lo), tuple(hi)), periodic=periodic, dt=sim["dt"], threads=threads, convention=sim["convention"],
         material=(young, species["poisson"]) if young is not None else None, **tracking,
     )
+
+
+def _seeded_radii(r: dict) -> tuple[np.random.Generator, np.ndarray]:
+    """The scene's generator and the grains' radii, its first draw (the pour jitter comes next)."""
+    rng = np.random.default_rng(r["simulation"]["seed"])
+    return rng, _radii(_grain_species(r), r["grains"]["count"], rng)
 
 
 def _radii(species: dict, count: int, rng: np.random.Generator) -> np.ndarray:

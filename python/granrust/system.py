@@ -204,7 +204,12 @@ Wall = Union[PlaneWall, CylinderWall, ConeWall, MeshWall]
 def read_stl(path: str) -> tuple[np.ndarray, np.ndarray]:
     """Vertices (deduplicated) and triangles of an ASCII or binary STL file."""
     with open(path, "rb") as f:
-        data = f.read()
+        return parse_stl(f.read(), path)
+
+
+def parse_stl(data: bytes, path: str) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (deduplicated) and triangles of the contents of an STL file (``path`` names it
+    in errors)."""
     if data[:5].lower() == b"solid" and b"facet" in data[:1024]:
         try:
             coords = [list(map(float, line.split()[1:4])) for line in data.decode().splitlines()

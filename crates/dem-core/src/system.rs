@@ -470,10 +470,7 @@ impl System {
                 } else {
                     None
                 };
-                if let Shape::Mesh(mesh) = &wall.shape {
-                    wall_gaps[w].refresh(mesh, motion.0, parts, *skin);
-                }
-                wall_forces(wall, motion, parts, &mut wall_shear[w], record, &rule, (&wall_gaps[w], *skin));
+                wall_forces(wall, motion, parts, &mut wall_shear[w], record, &rule, (&mut wall_gaps[w], *skin));
             }
             times.walls += paired.elapsed().as_secs_f64();
         });

@@ -58,12 +58,7 @@ impl Mesh {
             }
         }
         let (_, point) = best?;
-        let d = Vec3::new(centre.x - point.x, centre.y - point.y, centre.z - point.z);
-        let dist = d.norm();
-        if dist >= r || dist == 0.0 {
-            return None;
-        }
-        Some((d / dist, r - dist))
+        touching(centre, point, r)
     }
 
     /// Distance from `point` to the closest point of the mesh.
@@ -101,13 +96,20 @@ impl Surface for Mesh {
     fn contact(&self, centre: &Vec3, r: f64) -> Option<(Vec3, f64)> {
         let p = Vector::new(centre.x, centre.y, centre.z);
         let proj = self.mesh.project_local_point_with_max_dist(p, false, r)?;
-        let d = Vec3::new(centre.x - proj.point.x, centre.y - proj.point.y, centre.z - proj.point.z);
-        let dist = d.norm();
-        if dist >= r || dist == 0.0 {
-            return None;
-        }
-        Some((d / dist, r - dist))
+        touching(centre, proj.point, r)
     }
+}
+
+/// Normal and overlap of a sphere of radius `r` at `centre` whose closest mesh point is
+/// `point`, if it touches.
+#[inline(always)]
+fn touching(centre: &Vec3, point: Vector, r: f64) -> Option<(Vec3, f64)> {
+    let d = Vec3::new(centre.x - point.x, centre.y - point.y, centre.z - point.z);
+    let dist = d.norm();
+    if dist >= r || dist == 0.0 {
+        return None;
+    }
+    Some((d / dist, r - dist))
 }
 
 #[cfg(test)]

@@ -97,9 +97,9 @@ impl Surface for NearMesh<'_> {
 /// Add the forces and torques of `wall` to every particle it touches, updating the
 /// per-particle shear histories of this wall (`shear[i]` for internal slot `i`).
 /// `motion` is the wall's displacement from rest and velocity now. With `record`, the
-/// force on each grain and the dissipated energy are written there. A mesh wall comes with
-/// its per-grain cache (`gaps`, refreshed) and the neighbour skin, which bounds how far a
-/// grain has moved since the cache was taken (the list is rebuilt at half a skin).
+/// force on each grain and the dissipated energy are written there. A mesh wall uses (and
+/// refreshes) its per-grain cache `gaps`; `skin` bounds how far a grain has moved since the
+/// cache was taken (the neighbour list is rebuilt at half a skin).
 pub fn wall_forces(
     wall: &Wall,
     motion: (Vec3, Vec3),
@@ -107,23 +107,23 @@ pub fn wall_forces(
     shear: &mut [Vec3],
     record: Option<WallRecord<'_>>,
     rule: &StepRule,
-    gaps: (&MeshGaps, f64),
+    (gaps, skin): (&mut MeshGaps, f64),
 ) {
     let friction = wall.has_friction();
     // The wall's own speed adds to how far a grain and the surface can part in a step.
     let reach = rule.edge_reach.map(|r| r + motion.1.norm() * rule.dt);
-    let far = match &wall.shape {
-        Shape::Mesh(_) => {
-            let (gap, slack) = gaps.0.bound(motion.0, gaps.1);
-            Some((gap, slack + reach.unwrap_or(0.0)))
+    // A mesh skips the grains out of reach; the candidates hold every triangle a grain can
+    // reach while the gap that can have closed stays within their range (beyond it, the
+    // whole mesh is searched).
+    let (far, near) = match &wall.shape {
+        Shape::Mesh(mesh) => {
+            gaps.refresh(mesh, motion.0, parts, skin);
+            let gaps = &*gaps;
+            let (gap, closed) = gaps.bound(motion.0, skin);
+            let slack = closed + reach.unwrap_or(0.0);
+            (Some((gap, slack)), (slack <= gaps.range).then_some(NearMesh { mesh, gaps }))
         }
-        _ => None,
-    };
-    // The candidates hold every triangle a grain can reach while the gap that can have
-    // closed stays within their range; beyond it, the whole mesh is searched.
-    let near = match (&wall.shape, far) {
-        (Shape::Mesh(mesh), Some((_, slack))) if slack <= gaps.0.range => Some(NearMesh { mesh, gaps: gaps.0 }),
-        _ => None,
+        _ => (None, None),
     };
     macro_rules! dispatch {
         ($s:expr, $t:ty, $edge:literal) => {
