@@ -8,6 +8,8 @@ several bounces with friction; the mesh is given as arrays, and read back from a
 from __future__ import annotations
 
 import math
+import re
+import struct
 
 import numpy as np
 import pytest
@@ -151,3 +153,59 @@ def test_grains_in_a_mesh_box_move_as_in_the_plane_box():
     assert touched > 10  # grains do reach the walls
     assert np.max(np.abs(xa - xb)) <= 1e-9 * R
     assert np.max(np.abs(va - vb)) <= 1e-9 * 0.3
+
+
+def _ascii_stl(corners: np.ndarray) -> str:
+    facets = "".join("facet normal 0 0 0\n outer loop\n" + "".join(f"  vertex {x:.9g} {y:.9g} {z:.9g}\n" for x, y, z in c)
+                     + " endloop\nendfacet\n" for c in corners)
+    return f"solid test\n{facets}endsolid test\n"
+
+
+def _binary_stl(corners: np.ndarray) -> bytes:
+    records = b"".join(struct.pack("<12fH", 0.0, 0.0, 0.0, *c.ravel(), 0) for c in corners)
+    return b"test".ljust(80, b" ") + struct.pack("<I", len(corners)) + records
+
+
+_GOOD = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+
+
+@pytest.mark.parametrize("form", ["ascii", "binary"])
+@pytest.mark.parametrize(("bad", "fault"), [
+    ([[0.0, 0.0, 0.0], [1.0, float("nan"), 0.0], [0.0, 1.0, 0.0]], "has a non-finite vertex"),
+    ([[0.0, 0.0, 0.0], [1.0, 0.0, float("inf")], [0.0, 1.0, 0.0]], "has a non-finite vertex"),
+    ([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [1.0, 1.0, 1.0]], "is degenerate"),  # two corners coincide
+    ([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [2.0, 2.0, 2.0]], "is degenerate"),  # collinear
+])
+def test_an_stl_with_an_unusable_facet_is_refused_naming_the_file_and_the_facet(tmp_path, form, bad, fault):
+    """Facet 3 of 4 (counted from 1 in file order) is bad; the others are a good triangle."""
+    from granrust.errors import SceneError
+    from granrust.system import read_stl
+
+    corners = np.array([_GOOD, _GOOD + 1, bad, _GOOD + 2])
+    path = tmp_path / f"bad_{form}.stl"
+    if form == "ascii":
+        path.write_text(_ascii_stl(corners))
+    else:
+        path.write_bytes(_binary_stl(corners))
+    with pytest.raises(SceneError, match=re.escape(f"{path}: facet 3 of 4 (counted from 1 in file order) {fault}")):
+        read_stl(str(path))
+    good = tmp_path / "good.stl"
+    good.write_text(_ascii_stl(corners[[0, 1, 3]]))
+    assert len(read_stl(str(good))[1]) == 3
+
+
+def test_mesh_arrays_with_an_unusable_triangle_are_refused():
+    from granrust.errors import SceneError
+    from granrust.scenes.mesh import inside_sites
+
+    v, t = box_mesh((0.0, 0.0, 0.0), (0.02, 0.02, 0.03))
+    v = v.copy()
+    v[t[4, 1]] = np.nan
+    with pytest.raises(SceneError, match=r"MeshWall: triangles\[\d+\] = .* has a non-finite vertex"):
+        MeshWall(vertices=v, triangles=t, params=TABLE_A1.wall)
+    with pytest.raises(SceneError, match=r"inside_sites: triangles\[\d+\] = .* has a non-finite vertex"):
+        inside_sites(v, t, 0.003, 0.002)
+    with pytest.raises(SceneError, match=r"triangles\[0\] = \[0, 1, 1\] is degenerate"):
+        MeshWall(vertices=v, triangles=np.array([[0, 1, 1]]), params=TABLE_A1.wall)
+    with pytest.raises(SceneError, match="integer indices into the 8 vertices"):
+        MeshWall(vertices=v, triangles=np.array([[0, 1, 8]]), params=TABLE_A1.wall)

@@ -184,6 +184,9 @@ class MeshWall(_Wall):
     vertices: np.ndarray
     triangles: np.ndarray
 
+    def __post_init__(self) -> None:
+        check_mesh(self.vertices, self.triangles, "MeshWall")
+
     @classmethod
     def from_stl(cls, path: str, *, scale: float = 1.0, **kwargs: object) -> "MeshWall":
         """Read an ASCII or binary STL file; ``scale`` converts its units to m."""
@@ -193,8 +196,6 @@ class MeshWall(_Wall):
     def to_dict(self, clip_attraction: bool) -> dict:
         v = np.ascontiguousarray(self.vertices, dtype=np.float64)
         t = np.ascontiguousarray(self.triangles, dtype=np.int64)
-        if v.ndim != 2 or v.shape[1] != 3 or t.ndim != 2 or t.shape[1] != 3:
-            raise SceneError(f"mesh vertices must be (V, 3) and triangles (T, 3), got {v.shape} and {t.shape}")
         return {"kind": "mesh", "vertices": v, "triangles": t, **self._common(clip_attraction)}
 
 
@@ -226,8 +227,60 @@ def parse_stl(data: bytes, path: str) -> tuple[np.ndarray, np.ndarray]:
         corners = np.frombuffer(data, dtype=record, count=count, offset=84)["v"].astype(np.float64)
     if len(corners) == 0:
         raise SceneError(f"{path}: no triangles found in the STL file")
+    bad = unusable_triangle(corners)
+    if bad is not None:
+        i, what, count = bad
+        raise SceneError(f"{path}: facet {i + 1} of {len(corners)} (counted from 1 in file order) {what}: "
+                         f"corners {_corners_text(corners[i])}{_in_all(count, 'facets')}; repair or remove it")
     vertices, inverse = np.unique(corners.reshape(-1, 3), axis=0, return_inverse=True)
     return vertices, inverse.reshape(-1, 3)
+
+
+#: A triangle whose height is below this fraction of its longest edge is degenerate (its
+#: corners coincide or are collinear, to round-off): it has no normal to push a grain along.
+DEGENERATE_HEIGHT = 1e-12
+
+
+def unusable_triangle(corners: np.ndarray) -> tuple[int, str, int] | None:
+    """The first triangle of ``corners`` (T, 3, 3) that a mesh wall cannot use, as (its
+    index, what is wrong with it, the number of such triangles); None if all are usable.
+    Unusable: a non-finite corner (NaN or inf), or degenerate (zero area)."""
+    finite = np.isfinite(corners).all(axis=(1, 2))
+    if not finite.all():
+        bad = np.flatnonzero(~finite)
+        return int(bad[0]), "has a non-finite vertex", len(bad)
+    edges = corners[:, [1, 2, 2]] - corners[:, [0, 0, 1]]
+    twice_area = np.linalg.norm(np.cross(edges[:, 0], edges[:, 1]), axis=1)
+    longest = np.linalg.norm(edges, axis=2).max(axis=1)
+    bad = np.flatnonzero(twice_area <= DEGENERATE_HEIGHT * longest**2)  # height = twice_area / longest
+    if len(bad):
+        return int(bad[0]), "is degenerate (zero area: coincident or collinear corners)", len(bad)
+    return None
+
+
+def check_mesh(vertices: np.ndarray, triangles: np.ndarray, where: str) -> None:
+    """Refuse a mesh given as arrays that a mesh wall cannot use: wrong shapes, vertex
+    indices out of range, unusable triangles (:func:`unusable_triangle`); ``where`` starts
+    the message."""
+    v = np.asarray(vertices, dtype=np.float64)
+    t = np.asarray(triangles)
+    if v.ndim != 2 or v.shape[1] != 3 or t.ndim != 2 or t.shape[1] != 3:
+        raise SceneError(f"{where}: mesh vertices must be (V, 3) and triangles (T, 3), got {v.shape} and {t.shape}")
+    if t.size and (not np.issubdtype(t.dtype, np.integer) or t.min() < 0 or t.max() >= len(v)):
+        raise SceneError(f"{where}: triangles must be integer indices into the {len(v)} vertices")
+    bad = unusable_triangle(v[t])
+    if bad is not None:
+        i, what, count = bad
+        raise SceneError(f"{where}: triangles[{i}] = {t[i].tolist()} {what}: corners {_corners_text(v[t[i]])}"
+                         + _in_all(count, "triangles"))
+
+
+def _corners_text(corners: np.ndarray) -> str:
+    return ", ".join("(" + ", ".join(f"{x:.6g}" for x in corner) + ")" for corner in corners)
+
+
+def _in_all(count: int, things: str) -> str:
+    return f"; {count} {things} in all have this fault" if count > 1 else ""
 
 
 def _shared_drive(walls: Sequence[Wall]) -> dict | None:

@@ -92,9 +92,11 @@ def inside_sites(vertices: np.ndarray, triangles: np.ndarray, spacing: float, cl
     open at the top (a cup), where a closed-mesh test would have no answer.
     """
     from granrust import _core
+    from granrust.system import check_mesh
 
     if not (spacing > 0 and clearance >= 0):
         raise SceneError(f"inside_sites needs spacing > 0 and clearance >= 0, got {spacing}, {clearance}")
+    check_mesh(vertices, triangles, "inside_sites")
     v = np.ascontiguousarray(vertices, dtype=np.float64)
     t = np.ascontiguousarray(triangles, dtype=np.int64)
     lo, hi = v.min(axis=0) + clearance, v.max(axis=0) - clearance
