@@ -166,6 +166,19 @@ def test_grains_that_do_not_fit_are_refused_before_running():
         scenefile.build(scenefile.load(scene_with(grains__count=100000)))
 
 
+def test_a_cone_cylinder_too_narrow_for_the_grains_is_refused_naming_the_diameter():
+    narrow = {"kind": "cone_cylinder", "diameter": 0.0035, "height": 0.047, "volume": 4e-7}
+    with pytest.raises(SceneError, match=r"^\[container\]\.diameter = 0\.0035: too narrow to pour grains of radius "
+                                         r"0\.002 m into; it must exceed 0\.0042 m"):
+        scenefile.load(scene_with(container=narrow))
+    assert scenefile.load(scene_with(container=dict(narrow, diameter=0.0043, volume=6e-7)))
+    # the builder, called from Python, refuses it too before it pours
+    from granrust.scenes import ConeCylinder, vibrated_cylinder
+
+    with pytest.raises(SceneError, match=r"container diameter = 0\.004: too narrow to pour grains of radius 0\.002"):
+        vibrated_cylinder(10, container=ConeCylinder(diameter=0.004, volume=5e-7))
+
+
 def test_toml_text_and_file_give_the_same_scene(tmp_path):
     text = scenefile._to_toml(BASE)
     path = tmp_path / "s.toml"

@@ -284,12 +284,25 @@ def resolve(data: Mapping, *, base: Path | None = None) -> dict:
         raise SceneError(f"[vane] needs [container].kind = 'cone_cylinder', got '{out['container']['kind']}'")
     if out["lid"] is not None and out["container"]["kind"] != "cone_cylinder":
         raise SceneError(f"[lid] needs [container].kind = 'cone_cylinder', got '{out['container']['kind']}'")
+    _check_cylinder_holds_grains(out)
     out["simulation"] = _resolve_simulation(data["simulation"], out)
     out["record"] = _resolve_record(data.get("record", {}), out)
     out["seed"] = out["simulation"]["seed"]
     out["dt"] = out["simulation"]["dt"]
     out["rayleigh_time"] = out["simulation"]["rayleigh_time"]
     return out
+
+
+def _check_cylinder_holds_grains(r: dict) -> None:
+    """A cone-based cylinder must be wide enough to pour the grains into (checked before
+    anything is built)."""
+    if r["container"]["kind"] != "cone_cylinder":
+        return
+    from granrust.scenes.cylinder import check_pour_width
+
+    sp = _grain_species(r)
+    r_max = max(radius for radius, fraction in zip(sp["radii"], sp["fractions"]) if fraction > 0)
+    check_pour_width(r["container"]["diameter"], r_max, "[container].diameter")
 
 
 def _table(data: Mapping) -> str:

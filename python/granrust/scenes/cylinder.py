@@ -52,6 +52,18 @@ LID_MASS = 0.218
 VANE_CLEARANCE = 5e-3
 #: Volume fraction at which grains are inserted before they are poured.
 INSERTION_FRACTION = 0.25
+#: Gap kept between inserted grains and the walls and vane, in units of the largest radius.
+POUR_GAP = 0.05
+
+
+def check_pour_width(diameter: float, r_max: float, key: str = "container diameter") -> None:
+    """Refuse a container too narrow to pour grains of radius ``r_max`` into (the kernel
+    would report the first grains' overlaps with its wall instead): its diameter must
+    exceed a grain's and the insertion gap on both sides. ``key`` names the diameter."""
+    narrowest = 2.0 * r_max * (1.0 + POUR_GAP)
+    if not diameter > narrowest:
+        raise SceneError(f"{key} = {diameter:g}: too narrow to pour grains of radius {r_max:g} m into; it must "
+                         f"exceed {narrowest:.4g} m (a grain's diameter and a gap of {POUR_GAP:g} R on both sides)")
 
 
 def vibrated_cylinder(
@@ -162,21 +174,22 @@ def vibrated_cylinder(
         # no grain to take the Rayleigh time from: that of the thesis grain
         dt = 0.2 * rayleigh_time(GRAIN_RADIUS, params.density, params.young, params.poisson)
     if positions is None:
+        check_pour_width(container.diameter, r_max)
         volume = sphere_volume(radii)
         column = FunnelColumn(radius=container.radius, slope=container.slope, z_top=container.cone_height,
-                              axis=container.axis, gap=0.05 * r_max)
+                              axis=container.axis, gap=POUR_GAP * r_max)
         # raise the column's top until it holds the grains at the insertion fraction
         area = math.pi * (container.radius - r_max) ** 2
         deficit = volume / INSERTION_FRACTION - column.volume(r_max)
         z_top = container.cone_height + max(deficit, 0.0) / area + 2 * r_max
         column = FunnelColumn(radius=container.radius, slope=container.slope, z_top=z_top,
-                              axis=container.axis, gap=0.05 * r_max)
+                              axis=container.axis, gap=POUR_GAP * r_max)
         top_of_column = z_top + r_max
         bodies = [make_vane("free", 0.0)] if geometry is not None else []
         obstacles = None
         if geometry is not None:
             offsets = geometry.offsets(0.0) + np.asarray(vane_centre)
-            obstacles = (offsets, np.full(len(offsets), geometry.sphere_radius + 0.05 * r_max))
+            obstacles = (offsets, np.full(len(offsets), geometry.sphere_radius + POUR_GAP * r_max))
         vane_top = 0.0 if geometry is None else vane_centre[2] + geometry.dimensions[2]
         domain = _domain(container, max(top_of_column, vane_top) + r_max)
         result, poured = pour(
@@ -283,4 +296,4 @@ def _settle_lid(positions: np.ndarray, velocities: np.ndarray, omegas: np.ndarra
     return system.position, system.velocity, system.omega, z, info
 
 
-__all__ = ["vibrated_cylinder", "LID_MASS", "VANE_CLEARANCE", "PourResult"]
+__all__ = ["vibrated_cylinder", "check_pour_width", "LID_MASS", "VANE_CLEARANCE", "PourResult"]
