@@ -3,6 +3,7 @@ observables against the same quantities computed here from the recorded frames."
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -209,3 +210,62 @@ def test_angular_momentum_is_conserved_without_tangential_walls(tmp_path):
     scale = np.abs(am["m_ax"]).max()
     assert scale > 1e-9
     assert np.abs(am["m_ax"] + am["m_rot"]).max() < 1e-9 * scale
+
+
+def _dataset_bytes(path) -> int:
+    """Bytes of data in a run file: every sample of every dataset, as float64/int64."""
+    total = 0
+
+    def add(name, obj):
+        nonlocal total
+        if isinstance(obj, h5py.Dataset):
+            total += obj.size * obj.dtype.itemsize
+
+    with h5py.File(path, "r") as h5:
+        h5.visititems(add)
+    return total
+
+
+def test_file_size_stays_near_its_data_for_any_number_of_flushes(tmp_path):
+    """500 samples of a scalar series and of 30-grain frames, flushed once or after every
+    sample: the same file size (SWMR mode never reuses the old place of a rewritten chunk
+    whose size changed, as a compressed chunk's does at every flush), within twice the data."""
+    shapes = {"kinetic_energy": runfile.field_shapes("kinetic_energy", 30),
+              "frames": {f: (30, 3) for f in runfile.FRAME_FIELDS}}
+    rng = np.random.default_rng(1)
+    samples = [(0.1 * i, rng.normal(size=(3, 30, 3)), rng.normal(size=2)) for i in range(500)]
+
+    def write(path, flush_every: int) -> int:
+        w = runfile.RunWriter.create(path, attrs={"scene": "", "resolved": "{}", "version": "x", "seed": 0},
+                                     shapes=shapes, frame_tags=np.arange(30),
+                                     expected={"kinetic_energy": 500, "frames": 500})
+        w.publish()
+        for i, (t, frame, ke) in enumerate(samples):
+            w.append("kinetic_energy", t, {"translational": ke[0], "rotational": ke[1]})
+            w.append("frames", t, dict(zip(runfile.FRAME_FIELDS, frame)), step=i)
+            if (i + 1) % flush_every == 0:
+                w.flush()
+        w.close()
+        return os.path.getsize(path)
+
+    once, every_sample = write(tmp_path / "once.h5", 500), write(tmp_path / "every.h5", 1)
+    data = _dataset_bytes(tmp_path / "every.h5")
+    assert data > 1_000_000  # several chunks per dataset
+    assert every_sample <= 1.05 * once
+    assert every_sample <= 2 * data
+    ke = runfile.open_run(tmp_path / "every.h5")["kinetic_energy"]
+    assert np.array_equal(ke["translational"], [s[2][0] for s in samples])
+
+
+def test_a_run_with_100_checkpoints_is_no_larger_than_without(tmp_path):
+    """The scene above for 500 steps, checkpointed every 5 (100 checkpoints, each flushing
+    the file), gives the same samples in a file as small as the run's without checkpoints."""
+    short = {"simulation.duration": 0.005}
+    plain = driver.run(SCENE, tmp_path / "plain.h5", quiet=True, overrides=short)
+    checkpointed = driver.run(SCENE, tmp_path / "ckpt.h5", quiet=True, overrides=short, checkpoint_every="5steps")
+    for name in plain.observables:
+        for f, v in plain[name].items():
+            assert np.array_equal(checkpointed[name][f], v), (name, f)
+    size, data = os.path.getsize(tmp_path / "ckpt.h5"), _dataset_bytes(tmp_path / "ckpt.h5")
+    assert size <= 1.05 * os.path.getsize(tmp_path / "plain.h5")
+    assert size <= 2 * data

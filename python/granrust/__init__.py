@@ -31,6 +31,7 @@ _LAZY = {
     "open": "granrust.runfile",
     "GranrustError": "granrust.errors",
     "SceneError": "granrust.errors",
+    "RunFileError": "granrust.errors",
     "SimulationDiverged": "granrust.errors",
 }
 

@@ -1,15 +1,18 @@
 """The ``granrust`` command line.
 
     granrust run SCENE.toml --out RUN.h5 [--threads N] [--quiet] [--checkpoint-every P] [--force]
-    granrust resume RUN.h5 [--threads N] [--quiet] [--checkpoint-every P]
+    granrust resume RUN.h5 [--restart] [--threads N] [--quiet] [--checkpoint-every P]
     granrust info RUN.h5
     granrust analyze RUN.h5 --plots DIR
     granrust demo --out DIR [--seconds S]
 
 ``--checkpoint-every`` takes seconds of wall time (``600`` or ``600s``, the default) or a
-number of time steps (``20000steps``). Exit codes: 0 done, 1 I/O error, 2 bad scene or
-arguments, 3 the simulation diverged (the last checkpoint before it stays usable),
-130 interrupted by Ctrl-C (after writing a checkpoint).
+number of time steps (``20000steps``). ``resume`` refuses a run it cannot continue (no
+checkpoint, or a run file or checkpoint that cannot be read) unless ``--restart`` lets it
+run the scene again from the start. Exit codes: 0 done, 1 I/O error (a message naming the
+file: missing, not HDF5, truncated, damaged, no checkpoint), 2 bad scene or arguments,
+3 the simulation diverged (the last checkpoint before it stays usable), 130 interrupted by
+Ctrl-C (after writing a checkpoint).
 """
 from __future__ import annotations
 
@@ -17,7 +20,10 @@ import argparse
 import os
 import sys
 from pathlib import Path
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
+
+if TYPE_CHECKING:
+    from granrust.runfile import RunFile
 
 EXIT_OK, EXIT_IO, EXIT_SCENE, EXIT_DIVERGED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
@@ -69,6 +75,9 @@ def _parser() -> argparse.ArgumentParser:
     common(r)
     s = sub.add_parser("resume", help="continue a run file from its last checkpoint")
     s.add_argument("run", help="run file")
+    s.add_argument("--restart", action="store_true",
+                   help="if the run cannot be continued (no checkpoint, or a damaged run file or checkpoint), run "
+                        "its scene again from the start, overwriting the run file (default: refuse)")
     common(s)
     i = sub.add_parser("info", help="summarise a run file")
     i.add_argument("run", help="run file")
@@ -107,38 +116,37 @@ def _report(result: object) -> int:
 
 
 def _analyze(path: str, plots: str) -> str:
-    """analyze_file, on a clean copy when the file's writer was killed (HDF5 then refuses a
-    plain read-only open)."""
-    import h5py
-
+    """analyze_file, on a copy truncated to the samples present in every field when the
+    file's writer is running or was killed (one field may then be a block longer)."""
     from granrust.analysis.report import analyze_file
+    from granrust.runfile import RunFile
 
-    try:
-        with h5py.File(path, "r"):
-            pass
-    except OSError:
-        import tempfile
+    run = RunFile(path)
+    if not run.open_for_writing:
+        return analyze_file(path, plots)
+    import tempfile
 
-        from granrust.runfile import RunFile, RunWriter
+    with tempfile.TemporaryDirectory(prefix="granrust-analyze-") as tmpdir:
+        copy = os.path.join(tmpdir, os.path.basename(path))
+        _consistent_copy(run, copy)
+        return analyze_file(copy, plots)
 
-        run = RunFile(path)
-        shapes = {}
-        with h5py.File(path, "r", swmr=True) as h5:
-            for name in h5["observables"]:
-                g = h5["observables"][name]
-                shapes[name] = {k: g[k].shape[1:] for k in g if k != "time"}
-            tags = h5["frames/tags"][()] if "frames" in h5 else None
-            if tags is not None:
-                shapes["frames"] = {k: h5["frames"][k].shape[1:] for k in ("position", "velocity", "omega")}
-            attrs = dict(h5.attrs)
-        with tempfile.TemporaryDirectory(prefix="granrust-analyze-") as tmpdir:
-            copy = os.path.join(tmpdir, os.path.basename(path))
-            w = RunWriter.create(copy, attrs=attrs, shapes=shapes, frame_tags=tags, copy_from=path,
-                                 counts=run.lengths)
-            w.publish()
-            w.close()
-            return analyze_file(copy, plots)
-    return analyze_file(path, plots)
+
+def _consistent_copy(run: RunFile, copy: str) -> None:
+    """A closed copy of ``run`` with every field cut to ``run.lengths``."""
+    from granrust.runfile import RunWriter, reading
+
+    with reading(run.path) as h5:
+        shapes = {name: {k: g[k].shape[1:] for k in g if k != "time"}
+                  for name, g in h5["observables"].items()}
+        tags = h5["frames/tags"][()] if "frames" in h5 else None
+        if tags is not None:
+            shapes["frames"] = {k: h5["frames"][k].shape[1:] for k in ("position", "velocity", "omega")}
+        attrs = dict(h5.attrs)
+    writer = RunWriter.create(copy, attrs=attrs, shapes=shapes, frame_tags=tags, copy_from=run.path,
+                              counts=run.lengths, expected=run.lengths)
+    writer.publish()
+    writer.close()
 
 
 def _demo(out: str, seconds: float, threads: int | None, quiet: bool) -> int:
@@ -169,7 +177,7 @@ def _demo(out: str, seconds: float, threads: int | None, quiet: bool) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     from granrust import driver, runfile
-    from granrust.errors import SceneError
+    from granrust.errors import SceneError, SimulationDiverged
 
     try:
         if args.verb == "run":
@@ -177,11 +185,12 @@ def main(argv: Sequence[str] | None = None) -> int:
                                           checkpoint_every=args.checkpoint_every, force=args.force))
         if args.verb == "resume":
             result = driver.execute_resume(args.run, threads=args.threads, quiet=args.quiet,
-                                           checkpoint_every=args.checkpoint_every)
+                                           checkpoint_every=args.checkpoint_every, restart=args.restart)
             return _report(result)
         if args.verb == "info":
-            print(runfile.open_run(args.run).summary())
-            return EXIT_OK
+            run = runfile.open_run(args.run)
+            print(run.summary())
+            return EXIT_OK if run.checkpoint_error is None else EXIT_IO
         if args.verb == "analyze":
             print(_analyze(args.run, args.plots))
             return EXIT_OK
@@ -190,9 +199,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SceneError as exc:
         print(f"granrust {args.verb}: {exc}", file=sys.stderr)
         return EXIT_SCENE
-    except (OSError, FileExistsError) as exc:
+    except OSError as exc:  # RunFileError, FileExistsError included
         print(f"granrust {args.verb}: {exc}", file=sys.stderr)
         return EXIT_IO
+    except SimulationDiverged as exc:  # while the scene was prepared (a pour): no run file yet
+        print(f"granrust {args.verb}: the simulation diverged while the scene was prepared: {exc}", file=sys.stderr)
+        return EXIT_DIVERGED
     except KeyboardInterrupt:
         print(f"granrust {args.verb}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED

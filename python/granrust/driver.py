@@ -25,7 +25,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from granrust import runfile, scenefile
-from granrust.errors import SceneError, SimulationDiverged
+from granrust.errors import RunFileError, SceneError, SimulationDiverged
 
 #: Default checkpoint period, seconds of wall time.
 DEFAULT_CHECKPOINT_WALL = 600.0
@@ -221,6 +221,7 @@ class _Run:
         self.n_steps = scene.n_steps
         self.period = {name: int(entry["every"]) for name, entry in rec.items()}
         self.next = {name: 0 for name in self.period}
+        self.expected = {name: self.n_steps // every + 1 for name, every in self.period.items()}
         self.shapes = {name: runfile.field_shapes(name, self.n) for name in self.observers.names}
         self.tags = None
         if "frames" in rec:
@@ -249,9 +250,13 @@ class _Run:
         for stale in (self.ckpt_path, self.ckpt_path + ".tmp"):
             if os.path.exists(stale):
                 os.remove(stale)
-        self.writer = runfile.RunWriter.create(self.out, attrs=self.attrs, shapes=self.shapes, frame_tags=self.tags)
-        self.checkpoint("running")
-        self.writer.publish()
+        writer = self._open_writer()
+        try:  # the first checkpoint exists before the file gets its name
+            self.checkpoint("running")
+            writer.publish()
+        except BaseException:
+            writer.discard()
+            raise
 
     def reopen(self, ckpt: runfile.Checkpoint) -> None:
         self.system.restore(ckpt.state)
@@ -259,9 +264,12 @@ class _Run:
         self.wall_before = float(ckpt.driver.get("wall", 0.0))
         if int(self.system.step) != ckpt.step:
             raise SceneError(f"{self.ckpt_path}: restored step {self.system.step} != checkpoint step {ckpt.step}")
+        self._open_writer(copy_from=self.out, counts=ckpt.driver["counts"]).publish()
+
+    def _open_writer(self, **copy: Any) -> runfile.RunWriter:
         self.writer = runfile.RunWriter.create(self.out, attrs=self.attrs, shapes=self.shapes, frame_tags=self.tags,
-                                               copy_from=self.out, counts=ckpt.driver["counts"])
-        self.writer.publish()
+                                               expected=self.expected, **copy)
+        return self.writer
 
     def checkpoint(self, status: str, wall: float = 0.0) -> None:
         self.writer.flush()
@@ -371,31 +379,82 @@ def execute(scene: Any, out: str | os.PathLike, *, threads: int | None = None, q
 
 def execute_resume(path: str | os.PathLike, *, threads: int | None = None, quiet: bool = True,
                    checkpoint_every: Any = None, wall_limit: float | None = None,
-                   stop_step: int | None = None) -> RunResult:
-    """Continue ``path`` from its last checkpoint (the CLI's ``resume``). A file whose run
-    was killed before its first checkpoint is started again from its scene."""
+                   stop_step: int | None = None, restart: bool = False) -> RunResult:
+    """Continue ``path`` from its last checkpoint (the CLI's ``resume``). A run that cannot
+    be continued (no checkpoint, or a checkpoint or run file that cannot be read) is
+    refused with :class:`RunFileError`, unless ``restart``: its scene is then run again
+    from the start, overwriting ``path``. Both files are checked before the (possibly
+    long) build."""
     path = os.fspath(path)
     every = checkpoint_every if isinstance(checkpoint_every, CheckpointEvery) else CheckpointEvery.parse(checkpoint_every)
-    ckpt = runfile.read_checkpoint(runfile.checkpoint_path(path))
-    if ckpt is None:
-        if not os.path.exists(path):
-            raise FileNotFoundError(f"{path}: no such run file")
-        with runfile.open_h5(path) as h5:
-            text = runfile._text(h5.attrs["scene"])
-            resolved = json.loads(runfile._text(h5.attrs["resolved"]))
-        scene = scenefile.Scene(text=text, resolved=_scene_part(resolved))
-        run = _Run(scene, path, threads=threads, quiet=quiet, checkpoint_every=every, wall_limit=wall_limit,
-                   stop_step=stop_step)
+
+    def new_run(scene: scenefile.Scene) -> _Run:
+        return _Run(scene, path, threads=threads, quiet=quiet, checkpoint_every=every, wall_limit=wall_limit,
+                    stop_step=stop_step)
+
+    try:
+        ckpt = _continuable_checkpoint(path)
+    except RunFileError as exc:
+        scene = _recorded_scene(path)
+        if scene is None:
+            raise RunFileError(f"{exc}\n  and neither file holds a readable scene to start again from: run the "
+                               f"scene file again (granrust run SCENE.toml --out {path} --force)") from None
+        if not restart:
+            raise RunFileError(f"{exc}\n  `granrust resume --restart {path}` runs its scene again from the start, "
+                               f"overwriting {path}") from None
+        run = new_run(scene)
         run.create(force=True)
         return run.loop()
     scene = scenefile.Scene(text=ckpt.scene, resolved=json.loads(ckpt.resolved))
     if ckpt.status == "complete":
         return RunResult(path=path, status="complete", step=ckpt.step, n_steps=scene.n_steps, wall=0.0,
                          particle_steps_per_s=0.0)
-    run = _Run(scene, path, threads=threads, quiet=quiet, checkpoint_every=every, wall_limit=wall_limit,
-               stop_step=stop_step)
+    run = new_run(scene)
     run.reopen(ckpt)
     return run.loop()
+
+
+def _continuable_checkpoint(path: str) -> runfile.Checkpoint:
+    """The checkpoint of the run file ``path`` if the run can continue from it: it exists
+    and reads, and the run file holds the samples it counts; else RunFileError saying why
+    (FileNotFoundError if neither file exists)."""
+    ckpt_path = runfile.checkpoint_path(path)
+    if not os.path.exists(path) and not os.path.exists(ckpt_path):
+        raise FileNotFoundError(f"{path}: no such run file (and no checkpoint {ckpt_path})")
+    ckpt = runfile.read_checkpoint(ckpt_path)
+    if ckpt is None:
+        runfile.open_run(path)  # a broken run file is reported as such
+        raise RunFileError(f"run file {path}: no checkpoint to continue from ({ckpt_path} does not exist; was it "
+                           "copied without it?)")
+    counts = {c: int(n) for c, n in ckpt.driver["counts"].items() if int(n) > 0}
+    if counts:  # (none: killed before its first sample, the run file is not needed)
+        if not os.path.exists(path):
+            raise RunFileError(f"run file {path}: missing, and its checkpoint {ckpt_path} counts samples in it")
+        lengths = runfile.open_run(path).lengths
+        short = {c: (lengths.get(c, 0), n) for c, n in counts.items() if lengths.get(c, 0) < n}
+        if short:
+            channel, (have, need) = next(iter(short.items()))
+            raise RunFileError(f"run file {path}: {channel} has {have} samples, its checkpoint {ckpt_path} counts "
+                               f"{need} (was the run file replaced by an older copy?)")
+    return ckpt
+
+
+def _recorded_scene(path: str) -> scenefile.Scene | None:
+    """The scene of a run, from its checkpoint or else its run file; None if neither file
+    holds a readable one."""
+    try:
+        ckpt = runfile.read_checkpoint(runfile.checkpoint_path(path))
+        if ckpt is not None:
+            return scenefile.Scene(text=ckpt.scene, resolved=json.loads(ckpt.resolved))
+    except RunFileError:
+        pass
+    try:
+        run = runfile.open_run(path)
+    except (RunFileError, FileNotFoundError):
+        return None
+    if not run.scene or not run.resolved:  # an HDF5 file, but not a run file
+        return None
+    return scenefile.Scene(text=run.scene, resolved=_scene_part(run.resolved))
 
 
 def _scene_part(resolved: dict) -> dict:
@@ -423,7 +482,8 @@ def run(scene: Any, out: str | os.PathLike, *, threads: int | None = None, quiet
 
 
 def resume(path: str | os.PathLike, *, threads: int | None = None, quiet: bool = False,
-           checkpoint_every: Any = None, wall_limit: float | None = None) -> runfile.RunFile:
-    """Continue a run file from its last checkpoint and return it opened (``granrust.resume``)."""
+           checkpoint_every: Any = None, wall_limit: float | None = None, restart: bool = False) -> runfile.RunFile:
+    """Continue a run file from its last checkpoint and return it opened (``granrust.resume``);
+    ``restart`` runs its scene again from the start when it cannot be continued."""
     return _finish(execute_resume(path, threads=threads, quiet=quiet, checkpoint_every=checkpoint_every,
-                                  wall_limit=wall_limit))
+                                  wall_limit=wall_limit, restart=restart))

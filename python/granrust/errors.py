@@ -11,6 +11,12 @@ class SceneError(GranrustError, ValueError):
     a time step above the stability bound. The message names the offending key or value."""
 
 
+class RunFileError(GranrustError, OSError):
+    """A run file or its checkpoint that cannot be used: not an HDF5 file, truncated,
+    damaged, or without what a run needs (a checkpoint to continue from). The message names
+    the file and what looks wrong. An ``OSError``: the command line exits with 1 (I/O)."""
+
+
 class SimulationDiverged(GranrustError):
     """A NaN or a grain leaving the domain during stepping.
 

@@ -288,13 +288,13 @@ def analyze_file(path: str | os.PathLike[str], plots_dir: str | os.PathLike[str]
     drift and variance; means of the scalar observables; γ± of the wall force; from
     frames the diffusing fraction, the cage size/time and a check of Θ_c.
     """
-    import h5py
+    from ..runfile import reading
 
     out = Path(plots_dir)
     out.mkdir(parents=True, exist_ok=True)
     lines: list[str] = []
-    # SWMR read: a run file whose writer was killed opens all the same (runfile.py).
-    with h5py.File(path, "r", swmr=True) as h5:
+    # opens a killed writer's file too, and names a truncated or damaged one (runfile.py)
+    with reading(path) as h5:
         attrs = h5.attrs
         version = attrs.get("version", "?")
         seed = attrs.get("seed", "?")
