@@ -47,31 +47,19 @@ def cloud(edge_correction: bool = True) -> System:
 
 
 def tangential_forces(s: System):
-    """Per-contact tangential forces recovered from the per-grain forces and torques.
+    """Per-contact forces recovered from the per-grain forces and torques.
 
-    Normal forces follow from the state (the force of a step is evaluated with the half-step
-    velocities v - dt/2 F/m, damping made implicit on the end-of-step velocity); the tangential ones (2 unknowns per contact) are the least-squares
-    solution of the 6N force and torque balances, with the contact-point arms R - delta/2.
+    The normal and tangential forces (3 unknowns per contact; the normal one depends on
+    the contact's history through its damping) are the least-squares solution of the 6N
+    force and torque balances, with the contact-point arms R - delta/2.
     Returns (pairs, normals, deltas, f_t, relative residual, rank-deficit)."""
     x, f, tq = s.position, s.force, s.torque
-    m, r = s.mass, s.radius
-    dt = s.resolved_dt
-    v_half = s.velocity - 0.5 * dt * f / m[:, None]
+    r = s.radius
     d = x[:, None, :] - x[None, :, :]
     dist = np.linalg.norm(d, axis=2)
     i_idx, j_idx = np.nonzero(np.triu(dist < r[:, None] + r[None, :], k=1))
     n = d[i_idx, j_idx] / dist[i_idx, j_idx][:, None]
     delta = r[i_idx] + r[j_idx] - dist[i_idx, j_idx]
-    reff = r[i_idx] * r[j_idx] / (r[i_idx] + r[j_idx])
-    meff = m[i_idx] * m[j_idx] / (m[i_idx] + m[j_idx])
-    vn = np.einsum("ij,ij->i", v_half[i_idx] - v_half[j_idx], n)
-    poly = np.sqrt(reff * delta)
-    # granrust's damping acts on the end-of-step normal velocity: the explicit force divided
-    # by 1 + gamma_n sqrt(Reff delta) dt/2 (contact/hertz.rs).
-    fn = poly * (CLOUD_CONTACT.kn * delta - meff * CLOUD_CONTACT.gamma_n * vn) / (1 + CLOUD_CONTACT.gamma_n * poly * dt / 2)
-    rhs_f = f.copy()
-    np.add.at(rhs_f, i_idx, -fn[:, None] * n)
-    np.add.at(rhs_f, j_idx, fn[:, None] * n)
     # Tangent basis per contact.
     a = np.where(np.abs(n[:, :1]) < 0.9, np.array([[1.0, 0, 0]]), np.array([[0, 1.0, 0]]))
     t1 = np.cross(n, a)
@@ -79,22 +67,25 @@ def tangential_forces(s: System):
     t2 = np.cross(n, t1)
     c = len(i_idx)
     nn = s.n
-    A = np.zeros((6 * nn, 2 * c))
+    A = np.zeros((6 * nn, 3 * c))
     for k, (i, j) in enumerate(zip(i_idx, j_idx)):
         arm_i, arm_j = r[i] - delta[k] / 2, r[j] - delta[k] / 2
+        A[3 * i:3 * i + 3, 3 * k] = n[k]
+        A[3 * j:3 * j + 3, 3 * k] = -n[k]
         for b, t in enumerate((t1[k], t2[k])):
-            col = 2 * k + b
+            col = 3 * k + 1 + b
             A[3 * i:3 * i + 3, col] = t
             A[3 * j:3 * j + 3, col] = -t
             nxt = np.cross(n[k], t)
             A[3 * nn + 3 * i:3 * nn + 3 * i + 3, col] = -arm_i * nxt
             A[3 * nn + 3 * j:3 * nn + 3 * j + 3, col] = -arm_j * nxt
+    rhs_f = f
     rhs = np.concatenate([rhs_f.ravel(), tq.ravel()])
     coef, *_ = np.linalg.lstsq(A, rhs, rcond=None)
     rank = np.linalg.matrix_rank(A)
     resid = np.linalg.norm(A @ coef - rhs) / np.linalg.norm(rhs)
-    ft = coef[0::2, None] * t1 + coef[1::2, None] * t2
-    return (i_idx, j_idx), n, delta, ft, resid, 2 * c - rank
+    ft = coef[1::3, None] * t1 + coef[2::3, None] * t2
+    return (i_idx, j_idx), n, delta, ft, resid, 3 * c - rank
 
 
 @functools.lru_cache(maxsize=None)

@@ -1,6 +1,7 @@
 //! Checkpoints: the full dynamical state, in the system's internal order, so that a
 //! restored system continues bitwise as if never stopped.
 
+use crate::contact::ContactHistory;
 use crate::error::{DemError, Result};
 use crate::neighbor::PairList;
 use crate::observe::Trackers;
@@ -10,7 +11,7 @@ use crate::wall::Drive;
 
 /// The state of a [`System`] at the end of a step: particles (internal order, with their
 /// tags), the forces of that step (velocity Verlet starts the next step with them), the
-/// neighbour list with its shear histories, wall histories, and the clock.
+/// neighbour list with its contact histories, wall histories, and the clock.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Snapshot {
     pub tag: Vec<u32>,
@@ -22,8 +23,9 @@ pub struct Snapshot {
     pub torque: Vec<Vec3>,
     pub reference: Vec<Vec3>,
     pub pairs: Vec<[u32; 2]>,
-    pub shear: Vec<Vec3>,
-    pub wall_shear: Vec<Vec<Vec3>>,
+    /// Contact histories of the pairs and of each wall with each particle.
+    pub history: Vec<ContactHistory>,
+    pub wall_history: Vec<Vec<ContactHistory>>,
     /// Phasors of a noise drive (empty otherwise).
     pub drive_phasor: Vec<[f64; 2]>,
     /// (theta, omega, torque) of each clump.
@@ -48,8 +50,8 @@ impl System {
             torque: p.torque.clone(),
             reference: self.reference.clone(),
             pairs: self.list.pairs.clone(),
-            shear: self.list.shear.clone(),
-            wall_shear: self.wall_shear.clone(),
+            history: self.list.history.clone(),
+            wall_history: self.wall_history.clone(),
             drive_phasor: match &self.drive {
                 Drive::Noise(n) => n.phasor.clone(),
                 _ => Vec::new(),
@@ -80,11 +82,11 @@ impl System {
                 return bad(format!("{name} has {len} entries for {n} particles"));
             }
         }
-        if s.shear.len() != s.pairs.len() {
-            return bad(format!("{} shear vectors for {} pairs", s.shear.len(), s.pairs.len()));
+        if s.history.len() != s.pairs.len() {
+            return bad(format!("{} contact histories for {} pairs", s.history.len(), s.pairs.len()));
         }
-        if s.wall_shear.len() != self.walls.len() || s.wall_shear.iter().any(|w| w.len() != n) {
-            return bad(format!("wall histories for {} walls, system has {}", s.wall_shear.len(), self.walls.len()));
+        if s.wall_history.len() != self.walls.len() || s.wall_history.iter().any(|w| w.len() != n) {
+            return bad(format!("wall histories for {} walls, system has {}", s.wall_history.len(), self.walls.len()));
         }
         if let Some(p) = s.pairs.iter().find(|p| p[0] >= p[1] || p[1] as usize >= n) {
             return bad(format!("pair {p:?} is not an ordered pair of particle slots"));
@@ -109,8 +111,8 @@ impl System {
         p.force.clone_from(&s.force);
         p.torque.clone_from(&s.torque);
         self.reference.clone_from(&s.reference);
-        self.list = PairList::from_parts(s.pairs.clone(), s.shear.clone(), &s.reference, &self.domain);
-        self.wall_shear.clone_from(&s.wall_shear);
+        self.list = PairList::from_parts(s.pairs.clone(), s.history.clone(), &s.reference, &self.domain);
+        self.wall_history.clone_from(&s.wall_history);
         for gaps in &mut self.wall_gaps {
             gaps.invalidate();
         }

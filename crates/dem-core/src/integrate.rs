@@ -28,22 +28,36 @@ pub enum Fault {
 ///
 /// First half kick and drift of free grains (bodies move their own members). The forces
 /// and torques are used up here and left at zero for the next evaluation to add into.
-pub fn kick_drift(parts: &mut Particles, reference: &[Vec3], domain: &Domain, gravity: &Vec3, dt: f64) -> DriftReport {
+/// The kick also predicts each grain's velocity at the end of the step from the same
+/// accelerations, `v + dt/2 a` (a body member keeps the velocity its body gave it), and,
+/// with `spin_end`, its spin (for the energy tally only).
+pub fn kick_drift(parts: &mut Particles, reference: &[Vec3], domain: &Domain, gravity: &Vec3, dt: f64, spin_end: bool) -> DriftReport {
     let half = 0.5 * dt;
-    let Particles { position, velocity, omega, inv_mass, inv_inertia, body, force, torque, .. } = parts;
+    let Particles { position, velocity, omega, velocity_end, omega_end, inv_mass, inv_inertia, body, force, torque, .. } = parts;
     let (inv_mass, inv_inertia, body) = (&*inv_mass, &*inv_inertia, &*body);
     let (max_displacement2, max_speed2, all_good) = position
         .par_iter_mut()
-        .zip(velocity.par_iter_mut())
-        .zip(omega.par_iter_mut())
+        .zip(velocity.par_iter_mut().zip(velocity_end.par_iter_mut()))
+        .zip(omega.par_iter_mut().zip(omega_end.par_iter_mut()))
         .zip(force.par_iter_mut().zip(torque.par_iter_mut()))
         .zip(inv_mass.par_iter().zip(inv_inertia.par_iter()).zip(body.par_iter().zip(reference.par_iter())))
         .with_min_len(MIN_LEN)
-        .map(|((((x, v), w), (f, t)), ((inv_m, inv_i), (b, x0)))| {
+        .map(|((((x, (v, v_end)), (w, w_end)), (f, t)), ((inv_m, inv_i), (b, x0)))| {
             if *b == NO_BODY {
-                *v += (*f * *inv_m + gravity) * half;
-                *w += *t * (half * inv_i);
+                let dv = (*f * *inv_m + gravity) * half;
+                *v += dv;
+                *v_end = *v + dv;
+                let dw = *t * (half * inv_i);
+                *w += dw;
+                if spin_end {
+                    *w_end = *w + dw;
+                }
                 *x += *v * dt;
+            } else {
+                *v_end = *v;
+                if spin_end {
+                    *w_end = *w;
+                }
             }
             *f = Vec3::zeros();
             *t = Vec3::zeros();

@@ -16,6 +16,10 @@ pub struct Particles {
     pub position: Vec<Vec3>,
     pub velocity: Vec<Vec3>,
     pub omega: Vec<Vec3>,
+    /// End-of-step velocity and spin predicted by the first half kick from the last step's
+    /// accelerations, `v + dt/2 a_prev` (what the damping and the energy tally act on).
+    pub velocity_end: Vec<Vec3>,
+    pub omega_end: Vec<Vec3>,
     /// Periodic image counters: unwrapped position = position + image * box length.
     pub image: Vec<[i32; 3]>,
     pub radius: Vec<f64>,
@@ -57,6 +61,8 @@ impl Particles {
         apply(&mut self.position, order);
         apply(&mut self.velocity, order);
         apply(&mut self.omega, order);
+        apply(&mut self.velocity_end, order);
+        apply(&mut self.omega_end, order);
         apply(&mut self.image, order);
         apply(&mut self.radius, order);
         apply(&mut self.mass, order);

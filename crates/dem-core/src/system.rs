@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use rayon::ThreadPool;
 
 use crate::boundary::Domain;
-use crate::contact::{pair_forces, MindlinHistory, MindlinProjected, NoFriction, PairBuffers, StepRule};
+use crate::contact::{pair_forces, ContactHistory, MindlinHistory, MindlinProjected, NoFriction, PairBuffers, StepRule};
 use crate::error::{require_positive, DemError, Result};
 use crate::integrate::{self, Fault};
 use crate::neighbor::{CellGrid, PairList};
@@ -99,15 +99,15 @@ pub struct System {
     pub(crate) drive: Drive,
     /// Displacement and velocity of the drive at the current time.
     pub(crate) drive_now: (Vec3, Vec3),
-    /// Shear history of each wall with each particle, `wall_shear[w][slot]`.
-    pub(crate) wall_shear: Vec<Vec<Vec3>>,
+    /// Contact history of each wall with each particle, `wall_history[w][slot]`.
+    pub(crate) wall_history: Vec<Vec<ContactHistory>>,
     /// Grain gaps to each mesh wall at the last neighbour build (unused for other shapes).
     pub(crate) wall_gaps: Vec<MeshGaps>,
     /// Walls whose force on each grain is written every step (lid, wall_force, energy).
     pub(crate) recorded: Vec<bool>,
     /// Per wall and slot: normal and tangential force on the grain, dissipated energy.
     pub(crate) wall_record: Vec<Vec<[Vec3; 2]>>,
-    pub(crate) wall_dissipated: Vec<Vec<f64>>,
+    pub(crate) wall_dissipation: Vec<Vec<f64>>,
     pub(crate) clumps: Vec<Clump>,
     pub(crate) lid: Option<Lid>,
     /// Internal slot of each tag.
@@ -184,10 +184,10 @@ impl System {
         let friction = cfg.table.any_friction();
         let mut system = Self {
             grid: CellGrid::new(&cfg.domain, range, n),
-            wall_shear: vec![vec![Vec3::zeros(); n]; cfg.walls.len()],
+            wall_history: vec![vec![ContactHistory::default(); n]; cfg.walls.len()],
             wall_gaps: vec![MeshGaps::default(); cfg.walls.len()],
             wall_record: vec![Vec::new(); cfg.walls.len()],
-            wall_dissipated: vec![Vec::new(); cfg.walls.len()],
+            wall_dissipation: vec![Vec::new(); cfg.walls.len()],
             recorded,
             clumps,
             lid,
@@ -239,12 +239,16 @@ impl System {
                 initial: self.mechanical_energy(),
                 last_drive_power: self.drive_power(),
                 last_torque_power: self.torque_power(),
+                last_dissipation_power: self.dissipation_power(),
                 ..EnergyTracker::default()
             });
         }
     }
 
-    /// Accumulate the tracked integrals over the step just taken (trapezoidal rule).
+    /// Accumulate the tracked integrals over the step just taken (trapezoidal rule). Velocity
+    /// Verlet applies the force of step k over the half kicks on either side of t_k, so its
+    /// work up to t_k is half its power times dt on top of the work before: the trapezoid
+    /// of the end-of-step powers, exact at every step to the order of the scheme.
     fn track(&mut self) {
         let dt = self.dt;
         if let Some(c) = self.trackers.collective {
@@ -253,20 +257,21 @@ impl System {
                 Some(CollectiveTracker { theta_c: c.theta_c + 0.5 * (c.last_omega_c + w) * dt, last_omega_c: w, ..c });
         }
         if let Some(e) = self.trackers.energy {
-            let (drive, torque) = (self.drive_power(), self.torque_power());
+            let (drive, torque, dissipation) = (self.drive_power(), self.torque_power(), self.dissipation_power());
             self.trackers.energy = Some(EnergyTracker {
                 drive_work: e.drive_work + 0.5 * (e.last_drive_power + drive) * dt,
                 torque_work: e.torque_work + 0.5 * (e.last_torque_power + torque) * dt,
-                dissipated: e.dissipated + self.step_dissipation(),
+                dissipated: e.dissipated + 0.5 * (e.last_dissipation_power + dissipation) * dt,
                 last_drive_power: drive,
                 last_torque_power: torque,
+                last_dissipation_power: dissipation,
                 ..e
             });
         }
     }
 
     pub(crate) fn pair_dissipation(&self) -> f64 {
-        self.buffers.dissipated()
+        self.buffers.dissipation()
     }
 
     /// Angle and angular velocity of clump `k` (the vane).
@@ -376,7 +381,8 @@ impl System {
         if let Some(lid) = &mut self.lid {
             lid.kick_drift(dt);
         }
-        let report = integrate::kick_drift(&mut self.parts, &self.reference, &self.domain, &self.gravity, dt);
+        let spin_end = self.trackers.energy.is_some();
+        let report = integrate::kick_drift(&mut self.parts, &self.reference, &self.domain, &self.gravity, dt, spin_end);
         let drifted = Instant::now();
         self.times.integrate += (drifted - clock).as_secs_f64();
         self.step += 1;
@@ -435,8 +441,8 @@ impl System {
         let energy = self.trackers.energy.is_some();
         let n = self.parts.len();
         let Self {
-            parts, domain, table, walls, wall_shear, wall_gaps, list, buffers, pool, friction, times, convention, drive_now,
-            lid, recorded, wall_record, wall_dissipated, skin, ..
+            parts, domain, table, walls, wall_history, wall_gaps, list, buffers, pool, friction, times, convention, drive_now,
+            lid, recorded, wall_record, wall_dissipation, skin, ..
         } = self;
         // Damping on the end-of-step velocity (granrust) or the half-step one (LAMMPS); at
         // set-up the velocities are already those of the current time.
@@ -465,12 +471,12 @@ impl System {
                 let motion = wall_motion(wall, w, drive_now, lid);
                 let record = if recorded[w] || energy {
                     wall_record[w].resize(n, [Vec3::zeros(); 2]);
-                    wall_dissipated[w].resize(n, 0.0);
-                    Some(WallRecord { force: &mut wall_record[w], dissipated: &mut wall_dissipated[w] })
+                    wall_dissipation[w].resize(n, 0.0);
+                    Some(WallRecord { force: &mut wall_record[w], dissipation: &mut wall_dissipation[w] })
                 } else {
                     None
                 };
-                wall_forces(wall, motion, parts, &mut wall_shear[w], record, &rule, (&mut wall_gaps[w], *skin));
+                wall_forces(wall, motion, parts, &mut wall_history[w], record, &rule, (&mut wall_gaps[w], *skin));
             }
             times.walls += paired.elapsed().as_secs_f64();
         });
@@ -494,9 +500,9 @@ impl System {
         let (order, cell_start) = counting_sort(&cells, self.grid.n_cells());
         if order.iter().enumerate().any(|(k, &o)| k != o) {
             self.parts.permute(&order);
-            for shear in &mut self.wall_shear {
-                let old = std::mem::take(shear);
-                *shear = order.par_iter().map(|&k| old[k]).collect();
+            for history in &mut self.wall_history {
+                let old = std::mem::take(history);
+                *history = order.par_iter().map(|&k| old[k]).collect();
             }
         }
         let Self { parts, domain, grid, skin, pool, .. } = self;
@@ -693,6 +699,8 @@ fn validate_particles(cfg: &SystemConfig) -> Result<Particles> {
         position: cfg.position.clone(),
         velocity: cfg.velocity.clone(),
         omega: cfg.omega.clone(),
+        velocity_end: cfg.velocity.clone(),
+        omega_end: cfg.omega.clone(),
         image: vec![[0; 3]; n],
         radius: cfg.radius.clone(),
         mass: cfg.mass.clone(),

@@ -9,6 +9,7 @@ use dem_core::{Cone, ContactParams, Cylinder, Drive, LeverArm, Mesh, NoiseDrive,
 
 use dem_core::observe::trackers_impl::{CollectiveTracker, EnergyTracker};
 use dem_core::observe::Trackers;
+use dem_core::contact::ContactHistory;
 use dem_core::{ClumpSpec, Tracking};
 
 use crate::errors::scene_error;
@@ -197,16 +198,24 @@ pub fn snapshot_to_dict<'py>(py: Python<'py>, s: &Snapshot) -> PyResult<Bound<'p
         ("force", &s.force),
         ("torque", &s.torque),
         ("reference", &s.reference),
-        ("shear", &s.shear),
     ] {
         d.set_item(k, vectors_to_array(py, v))?;
     }
+    let (shear, normal_force) = split_histories(&s.history);
+    d.set_item("shear", vectors_to_array(py, &shear))?;
+    d.set_item("normal_force", normal_force.into_pyarray(py))?;
     let image: Vec<i32> = s.image.iter().flatten().copied().collect();
     d.set_item("image", Array2::from_shape_vec((s.image.len(), 3), image).expect("shape").into_pyarray(py))?;
     let pairs: Vec<u32> = s.pairs.iter().flatten().copied().collect();
     d.set_item("pairs", Array2::from_shape_vec((s.pairs.len(), 2), pairs).expect("shape").into_pyarray(py))?;
-    let walls: Vec<_> = s.wall_shear.iter().map(|w| vectors_to_array(py, w)).collect();
-    d.set_item("wall_shear", walls)?;
+    let (mut wall_shear, mut wall_normal_force) = (Vec::new(), Vec::new());
+    for w in &s.wall_history {
+        let (shear, normal_force) = split_histories(w);
+        wall_shear.push(vectors_to_array(py, &shear));
+        wall_normal_force.push(normal_force.into_pyarray(py));
+    }
+    d.set_item("wall_shear", wall_shear)?;
+    d.set_item("wall_normal_force", wall_normal_force)?;
     d.set_item("drive_phasor", Array2::from_shape_vec((s.drive_phasor.len(), 2), s.drive_phasor.iter().flatten().copied().collect()).expect("shape").into_pyarray(py))?;
     let clumps: Vec<f64> = s.clumps.iter().flatten().copied().collect();
     d.set_item("clumps", Array2::from_shape_vec((s.clumps.len(), 3), clumps).expect("shape").into_pyarray(py))?;
@@ -215,12 +224,27 @@ pub fn snapshot_to_dict<'py>(py: Python<'py>, s: &Snapshot) -> PyResult<Bound<'p
     d.set_item(
         "energy",
         s.trackers.energy.map(|e| {
-            vec![e.initial, e.drive_work, e.torque_work, e.dissipated, e.last_drive_power, e.last_torque_power]
+            vec![e.initial, e.drive_work, e.torque_work, e.dissipated, e.last_drive_power, e.last_torque_power, e.last_dissipation_power]
         }),
     )?;
     d.set_item("step", s.step)?;
     d.set_item("builds", s.builds)?;
     Ok(d)
+}
+
+/// Contact histories as the checkpoint stores them: shear vectors and normal forces.
+fn split_histories(history: &[ContactHistory]) -> (Vec<Vec3>, Vec<f64>) {
+    history.iter().map(|h| (h.shear, h.normal_force)).unzip()
+}
+
+/// Contact histories from a checkpoint's shear vectors and normal forces.
+fn join_histories(shear: &Bound<'_, PyAny>, normal_force: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<ContactHistory>> {
+    let shear = arrays_to_vectors(shear, name)?;
+    let normal_force: Vec<f64> = normal_force.extract::<numpy::PyReadonlyArray1<'_, f64>>()?.as_array().to_vec();
+    if normal_force.len() != shear.len() {
+        return Err(scene_error(&format!("checkpoint: {} normal forces for {} {name} vectors", normal_force.len(), shear.len())));
+    }
+    Ok(shear.into_iter().zip(normal_force).map(|(shear, normal_force)| ContactHistory { shear, normal_force }).collect())
 }
 
 pub fn snapshot_from_dict(d: &Bound<'_, PyDict>) -> PyResult<Snapshot> {
@@ -230,10 +254,9 @@ pub fn snapshot_from_dict(d: &Bound<'_, PyDict>) -> PyResult<Snapshot> {
     let image = image_arr.as_array().rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
     let pairs_arr: PyReadonlyArray2<'_, u32> = field("pairs")?.extract()?;
     let pairs = pairs_arr.as_array().rows().into_iter().map(|r| [r[0], r[1]]).collect();
-    let wall_list = field("wall_shear")?;
-    let mut wall_shear = Vec::new();
-    for w in wall_list.try_iter()? {
-        wall_shear.push(arrays_to_vectors(&w?, "wall_shear")?);
+    let mut wall_history = Vec::new();
+    for (shear, normal_force) in field("wall_shear")?.try_iter()?.zip(field("wall_normal_force")?.try_iter()?) {
+        wall_history.push(join_histories(&shear?, &normal_force?, "wall_shear")?);
     }
     Ok(Snapshot {
         tag,
@@ -245,8 +268,8 @@ pub fn snapshot_from_dict(d: &Bound<'_, PyDict>) -> PyResult<Snapshot> {
         torque: arrays_to_vectors(&field("torque")?, "torque")?,
         reference: arrays_to_vectors(&field("reference")?, "reference")?,
         pairs,
-        shear: arrays_to_vectors(&field("shear")?, "shear")?,
-        wall_shear,
+        history: join_histories(&field("shear")?, &field("normal_force")?, "shear")?,
+        wall_history,
         drive_phasor: {
             let a: PyReadonlyArray2<'_, f64> = field("drive_phasor")?.extract()?;
             a.as_array().rows().into_iter().map(|r| [r[0], r[1]]).collect()
@@ -262,13 +285,14 @@ pub fn snapshot_from_dict(d: &Bound<'_, PyDict>) -> PyResult<Snapshot> {
                 theta_c: c[2],
                 last_omega_c: c[3],
             }),
-            energy: field("energy")?.extract::<Option<[f64; 6]>>()?.map(|e| EnergyTracker {
+            energy: field("energy")?.extract::<Option<[f64; 7]>>()?.map(|e| EnergyTracker {
                 initial: e[0],
                 drive_work: e[1],
                 torque_work: e[2],
                 dissipated: e[3],
                 last_drive_power: e[4],
                 last_torque_power: e[5],
+                last_dissipation_power: e[6],
             }),
         },
         step: field("step")?.extract()?,

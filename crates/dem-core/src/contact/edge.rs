@@ -36,25 +36,14 @@ use super::ContactOutput;
 use crate::species::ContactParams;
 use crate::state::Vec3;
 
-/// Add the edge correction of a contact with unit normal `normal` (from j to i) to `out`;
-/// with `ENERGY`, its work on the relative motion counts as dissipated.
+/// Add the edge correction of a contact with unit normal `normal` (from j to i) to `out`
+/// (its work is counted with the rest of the normal force by `close_contact`).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn add_edge<const ENERGY: bool>(
-    out: &mut ContactOutput,
-    p: &ContactParams,
-    reff: f64,
-    meff: f64,
-    normal: &Vec3,
-    delta: f64,
-    vn: f64,
-    dt: f64,
-) {
+pub fn add_edge(out: &mut ContactOutput, p: &ContactParams, reff: f64, meff: f64, normal: &Vec3, delta: f64, vn: f64, dt: f64) {
     let correction = edge_force(p, reff, meff, delta, vn, dt);
     out.force += normal * correction;
-    if ENERGY {
-        out.dissipated -= correction * vn * dt;
-    }
+    out.normal += correction;
 }
 
 /// Where the contact's edge lies on the step grid: `(sigma, damping sign)` with `sigma`

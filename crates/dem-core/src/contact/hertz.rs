@@ -2,6 +2,7 @@
 //! geometry and the kinematics of the two bodies.
 
 use super::tangential::Tangential;
+use super::ContactHistory;
 use crate::species::ContactParams;
 use crate::state::Vec3;
 
@@ -31,14 +32,27 @@ pub struct Kinematics {
     pub omega_j: Vec3,
 }
 
-/// Force on i and torques on i and j (the force on j is `-force`), and, when the energy
-/// balance is tracked, the energy the contact dissipated during the step.
+impl Kinematics {
+    /// Velocity of the contact point of i relative to that of j, and its normal part.
+    #[inline(always)]
+    fn contact_velocity(&self, g: &ContactGeometry) -> (Vec3, f64) {
+        let spin = self.omega_i * g.arm_i + self.omega_j * g.arm_j;
+        let vc = self.v_i - self.v_j - spin.cross(&g.normal);
+        (vc, vc.dot(&g.normal))
+    }
+}
+
+/// Force on i and torques on i and j (the force on j is `-force`), the signed normal force
+/// and its elastic part, and, when the energy balance is tracked, the power the contact
+/// dissipates at the end of the step (W).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ContactOutput {
     pub force: Vec3,
     pub torque_i: Vec3,
     pub torque_j: Vec3,
-    pub dissipated: f64,
+    pub normal: f64,
+    pub elastic: f64,
+    pub dissipation: f64,
 }
 
 /// Hertz–Mindlin force, thesis eq. 2.4 in the LAMMPS `gran/hertz/history` convention:
@@ -46,48 +60,46 @@ pub struct ContactOutput {
 /// velocity `v_n = (v_i - v_j) . n` (SEED-NOTES item 1), optionally clipped at zero, plus
 /// the tangential law `T` acting at the contact point.
 ///
+/// `k` holds the half-step velocities the force pass sees, `end` the end-of-step
+/// velocities predicted from the last step's accelerations (`v + dt/2 a_prev`).
 /// Velocity Verlet evaluates forces with the half-step velocities, which makes a damped
-/// contact only first-order accurate (LAMMPS' behaviour). With `implicit_dt = dt/2` the
-/// damping acts on the end-of-step normal velocity instead, `v_n + (dt/2) F_n / meff`, solved
-/// exactly for the contact: `F_n = sqrt(Reff delta)(kn delta - meff gamma_n v_n) /
-/// (1 + gamma_n sqrt(Reff delta) dt/2)`; `implicit_dt = 0` gives the explicit form.
+/// contact only first-order accurate (LAMMPS' behaviour, `implicit_dt = 0`). With
+/// `implicit_dt = dt/2` the damping acts on the end-of-step normal velocity instead (see
+/// [`normal_damping`]), which makes damped impacts second order and vanishes with the
+/// relative normal velocity, so a contact at rest carries exactly the Hertz force.
 /// `shear_dt` is the time over which the shear history grows (`dt`, or less for a contact
-/// that began inside the step, see `edge::shear_time`).
+/// that began inside the step, see `edge::shear_time`). The caller finishes the contact
+/// with [`close_contact`] once any edge correction is added.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub fn hertz_mindlin<T: Tangential, const ENERGY: bool>(
     p: &ContactParams,
     g: &ContactGeometry,
     k: &Kinematics,
-    shear: &mut Vec3,
-    dt: f64,
+    end: &Kinematics,
+    history: &mut ContactHistory,
     shear_dt: f64,
     implicit_dt: f64,
 ) -> ContactOutput {
     let n = g.normal;
-    let v_rel = k.v_i - k.v_j;
-    let vn = v_rel.dot(&n);
     let poly = (g.reff * g.delta).sqrt();
-    let explicit = poly * (p.kn * g.delta - g.meff * p.gamma_n * vn);
-    let normal_force = (explicit / (1.0 + p.gamma_n * poly * implicit_dt)).max(p.normal_floor());
-    let mut out = ContactOutput { force: n * normal_force, torque_i: Vec3::zeros(), torque_j: Vec3::zeros(), dissipated: 0.0 };
-    if ENERGY {
-        // Power of the non-elastic part of the normal force on the velocity it acts on.
-        let damping = normal_force - poly * p.kn * g.delta;
-        let v_end = vn + implicit_dt * normal_force / g.meff;
-        out.dissipated = -damping * v_end * dt;
-    }
+    let elastic = poly * p.kn * g.delta;
+    let damping = normal_damping(p, g, poly, elastic, k, end, history.normal_force, implicit_dt);
+    let normal_force = (elastic + damping).max(p.normal_floor());
+    let mut out = ContactOutput { force: n * normal_force, normal: normal_force, elastic, ..ContactOutput::default() };
     if T::ACTIVE {
-        // Velocity of the contact point of i relative to that of j.
-        let spin = k.omega_i * g.arm_i + k.omega_j * g.arm_j;
-        let vc = v_rel - spin.cross(&n);
-        let vt = vc - n * vc.dot(&n);
-        let ft = T::force(p, shear, &n, &vt, poly, g.meff, normal_force, shear_dt);
+        let (vc, vcn) = k.contact_velocity(g);
+        let vt = vc - n * vcn;
+        let ft = T::force(p, &mut history.shear, &n, &vt, poly, g.meff, normal_force, shear_dt);
         out.force += ft;
         if ENERGY {
             // All the work of the tangential force counts as dissipated: the Mindlin spring
             // on the accumulated shear has no potential (its stiffness follows the overlap),
-            // so what it holds is returned, if at all, as negative dissipation.
-            out.dissipated += -ft.dot(&vt) * dt;
+            // so what it holds is returned, if at all, as negative dissipation. Verlet
+            // applies this force over the half kicks on either side of the end of the step,
+            // so its work is its power on the end-of-step velocity (predicted: second order).
+            let (vc_end, _) = end.contact_velocity(g);
+            out.dissipation = -ft.dot(&vc_end);
         }
         // r x F with r = -arm_i n for i, and +arm_j n with force -ft for j.
         let nxf = n.cross(&ft);
@@ -95,6 +107,56 @@ pub fn hertz_mindlin<T: Tangential, const ENERGY: bool>(
         out.torque_j = -nxf * g.arm_j;
     }
     out
+}
+
+/// The normal damping force `-meff gamma_n sqrt(Reff delta) u` (signed along the normal).
+///
+/// With `h = implicit_dt = 0`, `u` is the half-step normal velocity (LAMMPS). Otherwise `u`
+/// is the end-of-step normal velocity `u_pred + h (F - F_prev) / meff`: `u_pred` is predicted
+/// from the last step's accelerations of both bodies, which include this contact's last
+/// force `F_prev` and everything else acting on them (gravity, other contacts, walls); the
+/// change of this contact's own force, `F = elastic + damping`, is taken implicitly, which
+/// keeps the damping stable for any `gamma_n dt`. Solved for the damping:
+/// `-meff c (u_pred + h (elastic - F_prev) / meff) / (1 + c h)` with `c = gamma_n sqrt(Reff delta)`.
+/// At rest `u_pred = 0` and `F_prev = elastic`, so the damping vanishes. For a lone pair the
+/// prediction holds `F_prev` alone and this is the exact end-of-step damping of the contact.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn normal_damping(
+    p: &ContactParams,
+    g: &ContactGeometry,
+    poly: f64,
+    elastic: f64,
+    k: &Kinematics,
+    end: &Kinematics,
+    previous: f64,
+    h: f64,
+) -> f64 {
+    let rate = p.gamma_n * poly;
+    if h == 0.0 {
+        return -g.meff * rate * (k.v_i - k.v_j).dot(&g.normal);
+    }
+    let predicted = (end.v_i - end.v_j).dot(&g.normal);
+    -rate * (g.meff * predicted + h * (elastic - previous)) / (1.0 + rate * h)
+}
+
+/// Finish a contact once its normal force is final (edge correction added): with
+/// `ENERGY`, add the power of the non-elastic part of the normal force on the end-of-step
+/// normal velocity to the dissipation; remember the normal force for the next step.
+#[inline(always)]
+pub fn close_contact<const ENERGY: bool>(
+    out: &mut ContactOutput,
+    history: &mut ContactHistory,
+    end: &Kinematics,
+    normal: &Vec3,
+    meff: f64,
+    dt: f64,
+) {
+    if ENERGY {
+        let vn_end = (end.v_i - end.v_j).dot(normal) + 0.5 * dt * (out.normal - history.normal_force) / meff;
+        out.dissipation -= (out.normal - out.elastic) * vn_end;
+    }
+    history.normal_force = out.normal;
 }
 
 /// Elastic energy stored in a contact: Hertz `2/5 kn sqrt(Reff) delta^(5/2)` plus the
@@ -122,7 +184,7 @@ mod tests {
     fn static_normal_force_is_hertz() {
         let k = Kinematics { v_i: Vec3::zeros(), omega_i: Vec3::zeros(), v_j: Vec3::zeros(), omega_j: Vec3::zeros() };
         let delta = 1e-5;
-        let out = hertz_mindlin::<NoFriction, false>(&steel(), &geometry(delta), &k, &mut Vec3::zeros(), 1e-5, 1e-5, 0.0);
+        let out = hertz_mindlin::<NoFriction, false>(&steel(), &geometry(delta), &k, &k, &mut ContactHistory::default(), 1e-5, 0.0);
         let expected = 153e6 * (1e-3f64).sqrt() * delta.powf(1.5);
         assert!((out.force.x - expected).abs() < 1e-12 * expected);
     }
@@ -131,7 +193,7 @@ mod tests {
     fn approaching_grains_feel_extra_repulsion() {
         let k = Kinematics { v_i: Vec3::new(-1.0, 0.0, 0.0), omega_i: Vec3::zeros(), v_j: Vec3::zeros(), omega_j: Vec3::zeros() };
         let g = geometry(1e-5);
-        let out = hertz_mindlin::<NoFriction, false>(&steel(), &g, &k, &mut Vec3::zeros(), 1e-5, 1e-5, 0.0);
+        let out = hertz_mindlin::<NoFriction, false>(&steel(), &g, &k, &k, &mut ContactHistory::default(), 1e-5, 0.0);
         let poly = (g.reff * g.delta).sqrt();
         let expected = poly * (153e6 * 1e-5 + g.meff * 3.1e4);
         assert!((out.force.x - expected).abs() < 1e-12 * expected);
@@ -143,8 +205,8 @@ mod tests {
         let k = Kinematics { v_i: Vec3::new(0.0, 0.3, -0.1), omega_i: Vec3::new(10.0, -5.0, 2.0), v_j: Vec3::zeros(), omega_j: Vec3::new(0.0, 3.0, 1.0) };
         let delta = 2e-5;
         let g = geometry(delta);
-        let mut s = Vec3::zeros();
-        let out = hertz_mindlin::<MindlinHistory, false>(&steel(), &g, &k, &mut s, 1e-5, 1e-5, 0.0);
+        let mut history = ContactHistory::default();
+        let out = hertz_mindlin::<MindlinHistory, false>(&steel(), &g, &k, &k, &mut history, 1e-5, 0.0);
         let dist = 4e-3 - delta;
         let r_ij = g.normal * dist;
         let total = r_ij.cross(&out.force) + out.torque_i + out.torque_j;

@@ -6,9 +6,30 @@ mod pairs;
 mod tangential;
 
 pub use edge::{add_edge, edge_force, shear_time};
-pub use hertz::{elastic_energy, hertz_mindlin, ContactGeometry, ContactOutput, Kinematics};
+pub use hertz::{close_contact, elastic_energy, hertz_mindlin, ContactGeometry, ContactOutput, Kinematics};
 pub use pairs::{pair_forces, PairBuffers, PairContact};
 pub use tangential::{MindlinHistory, MindlinProjected, NoFriction, Tangential};
+
+use crate::state::Vec3;
+
+/// What a contact remembers from one step to the next.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ContactHistory {
+    /// Accumulated tangential displacement of i relative to j (the Mindlin spring).
+    pub shear: Vec3,
+    /// Normal force the contact exerted at the last step, edge correction included: the
+    /// end-of-step velocity the damping acts on is predicted from the last accelerations,
+    /// which hold this force; the contact's own change since is taken implicitly.
+    pub normal_force: f64,
+}
+
+impl ContactHistory {
+    /// The same history seen from the other grain (the shear is a relative displacement).
+    #[inline]
+    pub fn flipped(self) -> Self {
+        Self { shear: -self.shear, ..self }
+    }
+}
 
 /// How the contacts of one force evaluation are integrated.
 #[derive(Debug, Clone, Copy)]
@@ -17,7 +38,7 @@ pub struct StepRule {
     /// evaluation leaves the histories alone, as LAMMPS does).
     pub dt: f64,
     /// Normal damping on the end-of-step velocity over this time (see [`hertz_mindlin`]);
-    /// 0 gives LAMMPS' explicit damping.
+    /// 0 gives LAMMPS' explicit damping on the half-step velocity.
     pub implicit_dt: f64,
     /// The edge correction of contacts that begin or end within the step (module `edge`):
     /// `Some(reach)` with the farthest two surfaces can approach or part in one step

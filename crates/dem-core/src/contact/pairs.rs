@@ -5,7 +5,9 @@
 
 use rayon::prelude::*;
 
-use super::{add_edge, hertz_mindlin, shear_time, ContactGeometry, ContactOutput, Kinematics, StepRule, Tangential};
+use super::{
+    add_edge, close_contact, hertz_mindlin, shear_time, ContactGeometry, ContactHistory, ContactOutput, Kinematics, StepRule, Tangential,
+};
 use crate::boundary::Domain;
 use crate::neighbor::PairList;
 use crate::species::PairTable;
@@ -21,7 +23,8 @@ pub struct PairContact {
     pub j: u32,
     pub force: Vec3,
     pub torque: [Vec3; 2],
-    pub dissipated: f64,
+    /// Power dissipated in the contact at the end of the step (only when tracked), W.
+    pub dissipation: f64,
 }
 
 /// Scratch of the pair pass: the touching pairs of each chunk, reused between steps.
@@ -36,9 +39,9 @@ impl PairBuffers {
         self.chunks.iter().flatten()
     }
 
-    /// Energy dissipated by the pairs in the last pass (zero unless it was tracked).
-    pub fn dissipated(&self) -> f64 {
-        self.contacts().map(|c| c.dissipated).sum()
+    /// Power dissipated by the pairs in the last pass (zero unless it was tracked), W.
+    pub fn dissipation(&self) -> f64 {
+        self.contacts().map(|c| c.dissipation).sum()
     }
 }
 
@@ -76,23 +79,23 @@ fn pass<T: Tangential, const ENERGY: bool, const PERIODIC: bool, const EDGE: boo
     reach: f64,
 ) {
     buffers.chunks.resize_with(list.pairs.len().div_ceil(CHUNK), Vec::new);
-    let PairList { pairs, shear, image } = list;
+    let PairList { pairs, history, image } = list;
     let rules = (arm_factor, rule, reach);
-    let work = pairs.par_chunks(CHUNK).zip(shear.par_chunks_mut(CHUNK)).zip(buffers.chunks.par_iter_mut());
+    let work = pairs.par_chunks(CHUNK).zip(history.par_chunks_mut(CHUNK)).zip(buffers.chunks.par_iter_mut());
     if PERIODIC {
-        work.zip(image.par_chunks(CHUNK)).for_each(|(((pairs, shears), out), shifts)| {
+        work.zip(image.par_chunks(CHUNK)).for_each(|(((pairs, histories), out), shifts)| {
             out.clear();
-            for ((pair, shear), shift) in pairs.iter().zip(shears.iter_mut()).zip(shifts) {
-                if let Some(contact) = evaluate::<T, ENERGY, true, EDGE>(parts, table, pair, shift, shear, rules) {
+            for ((pair, history), shift) in pairs.iter().zip(histories.iter_mut()).zip(shifts) {
+                if let Some(contact) = evaluate::<T, ENERGY, true, EDGE>(parts, table, pair, shift, history, rules) {
                     out.push(contact);
                 }
             }
         });
     } else {
-        work.for_each(|((pairs, shears), out)| {
+        work.for_each(|((pairs, histories), out)| {
             out.clear();
-            for (pair, shear) in pairs.iter().zip(shears.iter_mut()) {
-                if let Some(contact) = evaluate::<T, ENERGY, false, EDGE>(parts, table, pair, &Vec3::zeros(), shear, rules) {
+            for (pair, history) in pairs.iter().zip(histories.iter_mut()) {
+                if let Some(contact) = evaluate::<T, ENERGY, false, EDGE>(parts, table, pair, &Vec3::zeros(), history, rules) {
                     out.push(contact);
                 }
             }
@@ -106,7 +109,7 @@ fn evaluate<T: Tangential, const ENERGY: bool, const PERIODIC: bool, const EDGE:
     table: &PairTable,
     pair: &[u32; 2],
     shift: &Vec3,
-    shear: &mut Vec3,
+    history: &mut ContactHistory,
     (arm_factor, rule, reach): (f64, &StepRule, f64),
 ) -> Option<PairContact> {
     let (i, j) = (pair[0] as usize, pair[1] as usize);
@@ -118,14 +121,15 @@ fn evaluate<T: Tangential, const ENERGY: bool, const PERIODIC: bool, const EDGE:
     let sum = ri + rj;
     let touching = dist2 < sum * sum;
     if !touching {
-        // Separated: the contact's history ends (written only if there was one).
-        if T::ACTIVE && *shear != Vec3::zeros() {
-            *shear = Vec3::zeros();
-        }
         let near = sum + reach;
         if !EDGE || dist2 >= near * near {
+            // Separated: the contact's history ends (written only if there was one).
+            if *history != ContactHistory::default() {
+                *history = ContactHistory::default();
+            }
             return None;
         }
+        history.shear = Vec3::zeros();
     }
     let dist = dist2.sqrt();
     let delta = sum - dist;
@@ -139,21 +143,34 @@ fn evaluate<T: Tangential, const ENERGY: bool, const PERIODIC: bool, const EDGE:
         arm_j: rj - arm_factor * delta,
     };
     let kin = Kinematics { v_i: p.velocity[i], omega_i: p.omega[i], v_j: p.velocity[j], omega_j: p.omega[j] };
+    let end = end_kinematics::<ENERGY>(p, i, j, rule, &kin);
     let params = table.get(p.species[i] as usize, p.species[j] as usize);
     let vn = if EDGE { (kin.v_i - kin.v_j).dot(&geometry.normal) } else { 0.0 };
     let mut out = if touching {
         let shear_dt = if EDGE { shear_time(delta, vn, rule.dt) } else { rule.dt };
-        hertz_mindlin::<T, ENERGY>(params, &geometry, &kin, shear, rule.dt, shear_dt, rule.implicit_dt)
+        hertz_mindlin::<T, ENERGY>(params, &geometry, &kin, &end, history, shear_dt, rule.implicit_dt)
     } else {
         ContactOutput::default()
     };
     if EDGE {
-        add_edge::<ENERGY>(&mut out, params, geometry.reff, geometry.meff, &geometry.normal, delta, vn, rule.dt);
-        if !touching && out.force == Vec3::zeros() {
-            return None;
-        }
+        add_edge(&mut out, params, geometry.reff, geometry.meff, &geometry.normal, delta, vn, rule.dt);
     }
-    Some(PairContact { i: pair[0], j: pair[1], force: out.force, torque: [out.torque_i, out.torque_j], dissipated: out.dissipated })
+    close_contact::<ENERGY>(&mut out, history, &end, &geometry.normal, geometry.meff, rule.dt);
+    if EDGE && !touching && out.force == Vec3::zeros() {
+        return None;
+    }
+    Some(PairContact { i: pair[0], j: pair[1], force: out.force, torque: [out.torque_i, out.torque_j], dissipation: out.dissipation })
+}
+
+/// The end-of-step velocities of a pair predicted by the kick (read only where the damping
+/// or the energy tally uses them; the spins only for the tally).
+#[inline(always)]
+fn end_kinematics<const ENERGY: bool>(p: &Particles, i: usize, j: usize, rule: &StepRule, kin: &Kinematics) -> Kinematics {
+    if !ENERGY && rule.implicit_dt == 0.0 {
+        return *kin;
+    }
+    let (omega_i, omega_j) = if ENERGY { (p.omega_end[i], p.omega_end[j]) } else { (Vec3::zeros(), Vec3::zeros()) };
+    Kinematics { v_i: p.velocity_end[i], omega_i, v_j: p.velocity_end[j], omega_j }
 }
 
 /// Add the contacts to the particles in pair order (onto forces the kick left at zero).

@@ -6,6 +6,7 @@ use rayon::prelude::*;
 
 use super::cell_list::CellGrid;
 use crate::boundary::Domain;
+use crate::contact::ContactHistory;
 use crate::state::{Particles, Vec3, NO_BODY};
 
 /// Add the pairs (i, j > i) within the cut-off of grain `i` from the cells around its
@@ -54,9 +55,9 @@ fn periodic_images(pairs: &[[u32; 2]], x: &[Vec3], domain: &Domain) -> Vec<Vec3>
         .collect()
 }
 
-/// Tangential histories keyed by the tags of the two grains, so that they survive
-/// rebuilds and re-sorting.
-pub type ShearMemory = HashMap<(u32, u32), Vec3>;
+/// Contact histories keyed by the tags of the two grains, so that they survive rebuilds
+/// and re-sorting.
+pub type HistoryMemory = HashMap<(u32, u32), ContactHistory>;
 
 #[inline]
 fn key(a: u32, b: u32) -> (u32, u32) {
@@ -68,8 +69,9 @@ fn key(a: u32, b: u32) -> (u32, u32) {
 #[derive(Debug, Clone, Default)]
 pub struct PairList {
     pub pairs: Vec<[u32; 2]>,
-    /// Shear displacement of each pair (zero when not in contact).
-    pub shear: Vec<Vec3>,
+    /// History of each pair: shear displacement and last normal force (zero when not in
+    /// contact).
+    pub history: Vec<ContactHistory>,
     /// Periodic shift of each pair, `x_i - x_j + image[k]` being the minimum image: fixed
     /// between builds (positions are wrapped at a build and move less than half a skin
     /// until the next), so the pair pass needs no minimum-image arithmetic. Empty when no
@@ -106,27 +108,27 @@ impl PairList {
             })
             .collect();
         let pairs: Vec<[u32; 2]> = rows.concat();
-        let shear = vec![Vec3::zeros(); pairs.len()];
+        let history = vec![ContactHistory::default(); pairs.len()];
         let image = periodic_images(&pairs, &parts.position, domain);
-        Self { pairs, shear, image }
+        Self { pairs, history, image }
     }
 
     /// The list of a checkpoint: its pairs and histories, with the periodic shifts
     /// recomputed from the positions of the last build (`reference`).
-    pub fn from_parts(pairs: Vec<[u32; 2]>, shear: Vec<Vec3>, reference: &[Vec3], domain: &Domain) -> Self {
+    pub fn from_parts(pairs: Vec<[u32; 2]>, history: Vec<ContactHistory>, reference: &[Vec3], domain: &Domain) -> Self {
         let image = periodic_images(&pairs, reference, domain);
-        Self { pairs, shear, image }
+        Self { pairs, history, image }
     }
 
     /// Remember the non-zero histories by tag, oriented from the lower tag to the higher.
-    pub fn remember(&self, parts: &Particles) -> ShearMemory {
+    pub fn remember(&self, parts: &Particles) -> HistoryMemory {
         self.pairs
             .iter()
-            .zip(&self.shear)
-            .filter(|(_, s)| **s != Vec3::zeros())
-            .map(|(p, s)| {
+            .zip(&self.history)
+            .filter(|(_, h)| **h != ContactHistory::default())
+            .map(|(p, h)| {
                 let (ti, tj) = (parts.tag[p[0] as usize], parts.tag[p[1] as usize]);
-                (key(ti, tj), if ti < tj { *s } else { -*s })
+                (key(ti, tj), if ti < tj { *h } else { h.flipped() })
             })
             .collect()
     }
@@ -135,12 +137,12 @@ impl PairList {
     /// attached to the ordered pair (lower internal slot first); a pair whose order flipped
     /// in the re-sort gets the vector negated, since the history is the displacement of i
     /// relative to j.
-    pub fn restore(&mut self, parts: &Particles, memory: &ShearMemory) {
+    pub fn restore(&mut self, parts: &Particles, memory: &HistoryMemory) {
         if memory.is_empty() {
             return;
         }
         let image = &self.image;
-        self.pairs.par_iter().zip(self.shear.par_iter_mut()).enumerate().for_each(|(k, (p, s))| {
+        self.pairs.par_iter().zip(self.history.par_iter_mut()).enumerate().for_each(|(k, (p, h))| {
             // Only touching pairs can carry a history: a pair that separated has its history
             // cleared at the next force evaluation anyway, so the look-up is skipped.
             let (i, j) = (p[0] as usize, p[1] as usize);
@@ -151,7 +153,7 @@ impl PairList {
             }
             let (ti, tj) = (parts.tag[i], parts.tag[j]);
             if let Some(v) = memory.get(&key(ti, tj)) {
-                *s = if ti < tj { *v } else { -*v };
+                *h = if ti < tj { *v } else { v.flipped() };
             }
         });
     }

@@ -42,22 +42,22 @@ impl System {
     pub fn elastic_energy(&self) -> ElasticEnergy {
         let p = &self.parts;
         let mut e = ElasticEnergy { normal: 0.0, tangential: 0.0 };
-        for (pair, shear) in self.list.pairs.iter().zip(&self.list.shear) {
+        for (pair, history) in self.list.pairs.iter().zip(&self.list.history) {
             let (i, j) = (pair[0] as usize, pair[1] as usize);
             let sum = p.radius[i] + p.radius[j];
             let delta = sum - self.domain.minimum_image(p.position[i] - p.position[j]).norm();
             if delta > 0.0 {
                 let params = self.table.get(p.species[i] as usize, p.species[j] as usize);
-                let (n, t) = elastic_energy(params, p.radius[i] * p.radius[j] / sum, delta, shear);
+                let (n, t) = elastic_energy(params, p.radius[i] * p.radius[j] / sum, delta, &history.shear);
                 e.normal += n;
                 e.tangential += t;
             }
         }
-        for (w, (wall, shear)) in self.walls.iter().zip(&self.wall_shear).enumerate() {
+        for (w, (wall, history)) in self.walls.iter().zip(&self.wall_history).enumerate() {
             let offset = self.wall_motion(w).0;
             for i in 0..p.len() {
                 if let Some((_, delta)) = surface_contact(&wall.shape, &(p.position[i] - offset), p.radius[i]) {
-                    let s = if wall.has_friction() { shear[i] } else { Vec3::zeros() };
+                    let s = if wall.has_friction() { history[i].shear } else { Vec3::zeros() };
                     let (n, t) = elastic_energy(&wall.params, p.radius[i], delta, &s);
                     e.normal += n;
                     e.tangential += t;

@@ -55,9 +55,9 @@ impl System {
         self.clumps.iter().map(|c| c.applied_torque * c.omega).sum()
     }
 
-    /// Energy dissipated in all contacts during the last step.
-    pub(crate) fn step_dissipation(&self) -> f64 {
-        self.pair_dissipation() + self.wall_dissipated.iter().flatten().sum::<f64>()
+    /// Power dissipated in all contacts at the end of the last step (or at set-up), W.
+    pub(crate) fn dissipation_power(&self) -> f64 {
+        self.pair_dissipation() + self.wall_dissipation.iter().flatten().sum::<f64>()
     }
 
     pub fn energy_balance(&self) -> Option<EnergyBalance> {

@@ -28,6 +28,7 @@ pub struct EnergyTracker {
     pub dissipated: f64,
     pub last_drive_power: f64,
     pub last_torque_power: f64,
+    pub last_dissipation_power: f64,
 }
 
 #[derive(Debug, Clone, Default, PartialEq)]

@@ -5,7 +5,8 @@ use rayon::prelude::*;
 
 use super::{Mesh, Shape, Surface, Wall};
 use crate::contact::{
-    add_edge, hertz_mindlin, shear_time, ContactGeometry, ContactOutput, Kinematics, MindlinHistory, NoFriction, StepRule, Tangential,
+    add_edge, close_contact, hertz_mindlin, shear_time, ContactGeometry, ContactHistory, ContactOutput, Kinematics, MindlinHistory,
+    NoFriction, StepRule, Tangential,
 };
 use crate::state::{Particles, Vec3};
 
@@ -15,8 +16,8 @@ const MIN_LEN: usize = 512;
 pub struct WallRecord<'a> {
     /// Normal and tangential force of the wall on each grain (internal slots).
     pub force: &'a mut [[Vec3; 2]],
-    /// Energy dissipated per grain contact during the step.
-    pub dissipated: &'a mut [f64],
+    /// Power dissipated in each grain's contact at the end of the step, W.
+    pub dissipation: &'a mut [f64],
 }
 
 /// What a mesh wall keeps per grain from the last neighbour build, when its mesh query is
@@ -95,7 +96,7 @@ impl Surface for NearMesh<'_> {
 }
 
 /// Add the forces and torques of `wall` to every particle it touches, updating the
-/// per-particle shear histories of this wall (`shear[i]` for internal slot `i`).
+/// per-particle contact histories of this wall (`history[i]` for internal slot `i`).
 /// `motion` is the wall's displacement from rest and velocity now. With `record`, the
 /// force on each grain and the dissipated energy are written there. A mesh wall uses (and
 /// refreshes) its per-grain cache `gaps`; `skin` bounds how far a grain has moved since the
@@ -104,7 +105,7 @@ pub fn wall_forces(
     wall: &Wall,
     motion: (Vec3, Vec3),
     parts: &mut Particles,
-    shear: &mut [Vec3],
+    history: &mut [ContactHistory],
     record: Option<WallRecord<'_>>,
     rule: &StepRule,
     (gaps, skin): (&mut MeshGaps, f64),
@@ -128,8 +129,8 @@ pub fn wall_forces(
     macro_rules! dispatch {
         ($s:expr, $t:ty, $edge:literal) => {
             match record {
-                None => pass::<_, $t, $edge>(wall, $s, motion, parts, shear, rule, reach.unwrap_or(0.0), far),
-                Some(r) => pass_recorded::<_, $t, $edge>(wall, $s, motion, parts, shear, r, rule, reach.unwrap_or(0.0), far),
+                None => pass::<_, $t, $edge>(wall, $s, motion, parts, history, rule, reach.unwrap_or(0.0), far),
+                Some(r) => pass_recorded::<_, $t, $edge>(wall, $s, motion, parts, history, r, rule, reach.unwrap_or(0.0), far),
             }
         };
         ($s:expr) => {
@@ -154,7 +155,8 @@ pub fn wall_forces(
 
 /// The contact of grain `i` with the wall: its normal and the kernel's output, or `None`
 /// (then the grain's history with this wall ends). With `EDGE`, a grain that left the
-/// surface during the step (within `reach` of it) gets the release correction.
+/// surface during the step (within `reach` of it) gets the release correction. `p` holds
+/// the grain's position, half-step and predicted end-of-step velocities, radius and mass.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool, const EDGE: bool>(
@@ -162,47 +164,91 @@ fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool, const EDGE: bool
     surface: &S,
     i: usize,
     (offset, wall_velocity): (Vec3, Vec3),
-    p: (&Vec3, &Vec3, &Vec3, f64, f64),
-    shear: &mut Vec3,
+    p: (&Vec3, Kinematics, Kinematics, f64, f64),
+    history: &mut ContactHistory,
     rule: &StepRule,
     reach: f64,
 ) -> Option<(Vec3, ContactOutput)> {
-    let (position, velocity, omega, r, mass) = p;
+    let (position, kin, end, r, mass) = p;
     // Every surface's overlap is linear in the radius: asking with `r + reach` finds the
     // grains up to `reach` away, with the same normal.
     let probe = if EDGE { r + reach } else { r };
     let found = surface.contact_of(i, &(position - offset), probe).map(|(n, d)| (n, d - (probe - r)));
     let touching = matches!(found, Some((_, delta)) if delta > 0.0);
-    if T::ACTIVE && !touching {
-        *shear = Vec3::zeros();
+    let Some((normal, delta)) = found else {
+        if *history != ContactHistory::default() {
+            *history = ContactHistory::default();
+        }
+        return None;
+    };
+    if !touching {
+        history.shear = Vec3::zeros();
     }
-    let (normal, delta) = found?;
-    let kin = Kinematics { v_i: *velocity, omega_i: *omega, v_j: wall_velocity, omega_j: Vec3::zeros() };
-    let vn = if EDGE { (velocity - wall_velocity).dot(&normal) } else { 0.0 };
+    let vn = if EDGE { (kin.v_i - wall_velocity).dot(&normal) } else { 0.0 };
     let mut out = if touching {
         let arm_i = r - wall.arm.overlap_factor() * delta;
         let geometry = ContactGeometry { normal, delta, reff: r, meff: mass, arm_i, arm_j: 0.0 };
         let shear_dt = if EDGE { shear_time(delta, vn, rule.dt) } else { rule.dt };
-        hertz_mindlin::<T, ENERGY>(&wall.params, &geometry, &kin, shear, rule.dt, shear_dt, rule.implicit_dt)
+        hertz_mindlin::<T, ENERGY>(&wall.params, &geometry, &kin, &end, history, shear_dt, rule.implicit_dt)
     } else {
         ContactOutput::default()
     };
     if EDGE {
-        add_edge::<ENERGY>(&mut out, &wall.params, r, mass, &normal, delta, vn, rule.dt);
+        add_edge(&mut out, &wall.params, r, mass, &normal, delta, vn, rule.dt);
     }
+    close_contact::<ENERGY>(&mut out, history, &end, &normal, mass, rule.dt);
     (touching || out.force != Vec3::zeros()).then_some((normal, out))
+}
+
+/// The kinematics of grain `i` against a wall moving at `wall_velocity`: half-step and
+/// predicted end-of-step (the latter read only where the damping or the energy tally uses
+/// it; the spin only for the tally).
+#[inline(always)]
+fn grain_kinematics<const ENERGY: bool>(g: &GrainView<'_>, i: usize, wall_velocity: Vec3, rule: &StepRule) -> (Kinematics, Kinematics) {
+    let kin = Kinematics { v_i: g.velocity[i], omega_i: g.omega[i], v_j: wall_velocity, omega_j: Vec3::zeros() };
+    if !ENERGY && rule.implicit_dt == 0.0 {
+        return (kin, kin);
+    }
+    let omega_i = if ENERGY { g.omega_end[i] } else { Vec3::zeros() };
+    (kin, Kinematics { v_i: g.velocity_end[i], omega_i, ..kin })
+}
+
+/// What a wall pass reads of the grains (their forces and torques are written).
+struct GrainView<'a> {
+    position: &'a [Vec3],
+    velocity: &'a [Vec3],
+    omega: &'a [Vec3],
+    velocity_end: &'a [Vec3],
+    omega_end: &'a [Vec3],
+    radius: &'a [f64],
+    mass: &'a [f64],
+}
+
+impl<'a> GrainView<'a> {
+    /// The read-only arrays of `parts`, and its forces and torques to write.
+    fn split(parts: &'a mut Particles) -> (Self, &'a mut [Vec3], &'a mut [Vec3]) {
+        let Particles { position, velocity, omega, velocity_end, omega_end, radius, mass, force, torque, .. } = parts;
+        (Self { position, velocity, omega, velocity_end, omega_end, radius, mass }, force, torque)
+    }
+
+    /// What [`grain_contact`] needs of grain `i`.
+    #[inline(always)]
+    fn grain<const ENERGY: bool>(&self, i: usize, wall_velocity: Vec3, rule: &StepRule) -> (&Vec3, Kinematics, Kinematics, f64, f64) {
+        let (kin, end) = grain_kinematics::<ENERGY>(self, i, wall_velocity, rule);
+        (&self.position[i], kin, end, self.radius[i], self.mass[i])
+    }
 }
 
 /// Whether grain `i` is certainly out of the wall's reach (`far`: the cached gaps and the
 /// largest that can have closed); its history with the wall, if any, then ends.
 #[inline(always)]
-fn out_of_reach<T: Tangential>(far: Option<(&[f64], f64)>, i: usize, shear: &mut Vec3) -> bool {
+fn out_of_reach(far: Option<(&[f64], f64)>, i: usize, history: &mut ContactHistory) -> bool {
     let Some((gap, slack)) = far else {
         return false;
     };
     let out = gap[i] > slack;
-    if out && T::ACTIVE && *shear != Vec3::zeros() {
-        *shear = Vec3::zeros();
+    if out && *history != ContactHistory::default() {
+        *history = ContactHistory::default();
     }
     out
 }
@@ -213,24 +259,24 @@ fn pass<S: Surface, T: Tangential, const EDGE: bool>(
     surface: &S,
     motion: (Vec3, Vec3),
     parts: &mut Particles,
-    shear: &mut [Vec3],
+    history: &mut [ContactHistory],
     rule: &StepRule,
     reach: f64,
     far: Option<(&[f64], f64)>,
 ) {
-    let Particles { position, velocity, omega, radius, mass, force, torque, .. } = parts;
+    let (grains, force, torque) = GrainView::split(parts);
     force
         .par_iter_mut()
         .zip(torque.par_iter_mut())
-        .zip(shear.par_iter_mut())
+        .zip(history.par_iter_mut())
         .enumerate()
         .with_min_len(MIN_LEN)
-        .for_each(|(i, ((f, tq), s))| {
-            if out_of_reach::<T>(far, i, s) {
+        .for_each(|(i, ((f, tq), h))| {
+            if out_of_reach(far, i, h) {
                 return;
             }
-            let grain = (&position[i], &velocity[i], &omega[i], radius[i], mass[i]);
-            if let Some((_, out)) = grain_contact::<S, T, false, EDGE>(wall, surface, i, motion, grain, s, rule, reach) {
+            let grain = grains.grain::<false>(i, motion.1, rule);
+            if let Some((_, out)) = grain_contact::<S, T, false, EDGE>(wall, surface, i, motion, grain, h, rule, reach) {
                 *f += out.force;
                 if T::ACTIVE {
                     *tq += out.torque_i;
@@ -247,34 +293,34 @@ fn pass_recorded<S: Surface, T: Tangential, const EDGE: bool>(
     surface: &S,
     motion: (Vec3, Vec3),
     parts: &mut Particles,
-    shear: &mut [Vec3],
+    history: &mut [ContactHistory],
     record: WallRecord<'_>,
     rule: &StepRule,
     reach: f64,
     far: Option<(&[f64], f64)>,
 ) {
-    let Particles { position, velocity, omega, radius, mass, force, torque, .. } = parts;
+    let (grains, force, torque) = GrainView::split(parts);
     force
         .par_iter_mut()
         .zip(torque.par_iter_mut())
-        .zip(shear.par_iter_mut())
-        .zip(record.force.par_iter_mut().zip(record.dissipated.par_iter_mut()))
+        .zip(history.par_iter_mut())
+        .zip(record.force.par_iter_mut().zip(record.dissipation.par_iter_mut()))
         .enumerate()
         .with_min_len(MIN_LEN)
-        .for_each(|(i, (((f, tq), s), (rec, diss)))| {
-            if out_of_reach::<T>(far, i, s) {
+        .for_each(|(i, (((f, tq), h), (rec, diss)))| {
+            if out_of_reach(far, i, h) {
                 (*rec, *diss) = ([Vec3::zeros(); 2], 0.0);
                 return;
             }
-            let grain = (&position[i], &velocity[i], &omega[i], radius[i], mass[i]);
-            (*rec, *diss) = match grain_contact::<S, T, true, EDGE>(wall, surface, i, motion, grain, s, rule, reach) {
+            let grain = grains.grain::<true>(i, motion.1, rule);
+            (*rec, *diss) = match grain_contact::<S, T, true, EDGE>(wall, surface, i, motion, grain, h, rule, reach) {
                 Some((normal, out)) => {
                     *f += out.force;
                     if T::ACTIVE {
                         *tq += out.torque_i;
                     }
                     let fn_part = normal * out.force.dot(&normal);
-                    ([fn_part, out.force - fn_part], out.dissipated)
+                    ([fn_part, out.force - fn_part], out.dissipation)
                 }
                 None => ([Vec3::zeros(); 2], 0.0),
             };
