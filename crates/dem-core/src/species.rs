@@ -84,21 +84,30 @@ pub fn rayleigh_time(radius_min: f64, density: f64, material: &Material) -> f64 
 pub const STABILITY_OVERLAP_FRACTION: f64 = 0.1;
 
 /// Stability bound of velocity Verlet for one contact, linearised at the overlap
-/// `delta = STABILITY_OVERLAP_FRACTION * r_min`: the damped oscillator
-/// `meff x'' + c x' + k x = 0` with `k = 3/2 kn sqrt(Reff delta)` and
-/// `c = meff gamma_n sqrt(Reff delta)` is stable for `dt < 2 (sqrt(1 + z^2) - z) / w`,
-/// `w = sqrt(k / meff)`, `z = c / (2 meff w)`.
-pub fn stable_time_step(params: &ContactParams, reff: f64, meff: f64, r_min: f64) -> f64 {
+/// `delta = STABILITY_OVERLAP_FRACTION * r_min`, the smaller of its normal and tangential
+/// bounds. Each is that of the damped oscillator `x'' + 2 z w x' + w^2 x = 0`:
+/// `dt < 2 (sqrt(1 + z^2) - z) / w` when its damping is explicit (evaluated on the half-step
+/// velocity), and `dt < 2 / w` whatever the damping when it acts on the end-of-step
+/// velocity solved with the contact (`implicit_normal`: the default rules' normal damping).
+/// Normal: `w^2 = 3/2 kn sqrt(Reff delta) / meff`, `2 z w = gamma_n sqrt(Reff delta)`.
+/// Tangential: the contact point of two spheres responds to a tangential force with 7/2
+/// of the translational inverse mass (rotation included), so `w^2 = 7/2 kt sqrt(Reff delta)
+/// / meff` and `2 z w = 7/2 gamma_t sqrt(Reff delta)`.
+pub fn stable_time_step(params: &ContactParams, reff: f64, meff: f64, r_min: f64, implicit_normal: bool) -> f64 {
     let delta = STABILITY_OVERLAP_FRACTION * r_min;
     let poly = (reff * delta).sqrt();
-    let k = 1.5 * params.kn * poly;
-    // The tangential spring adds a stiffness kt*poly acting on a reduced mass that includes
-    // rotation (2/7 of translation for spheres); take the stiffer of the two.
-    let k_t = params.kt * poly * 3.5;
-    let w = (k.max(k_t) / meff).sqrt();
-    let c = meff * params.gamma_n.max(params.gamma_t) * poly;
-    let z = c / (2.0 * meff * w);
-    2.0 * ((1.0 + z * z).sqrt() - z) / w
+    let oscillator = |stiffness: f64, rate: f64, implicit: bool| {
+        let w = (stiffness / meff).sqrt();
+        let z = if implicit { 0.0 } else { rate / (2.0 * w) };
+        2.0 * ((1.0 + z * z).sqrt() - z) / w
+    };
+    let normal = oscillator(1.5 * params.kn * poly, params.gamma_n * poly, implicit_normal);
+    if params.kt == 0.0 {
+        return normal;
+    }
+    const TANGENTIAL_INVERSE_MASS: f64 = 3.5;
+    let tangential = oscillator(TANGENTIAL_INVERSE_MASS * params.kt * poly, TANGENTIAL_INVERSE_MASS * params.gamma_t * poly, false);
+    normal.min(tangential)
 }
 
 /// Symmetric table of contact parameters for every pair of species.
@@ -178,8 +187,8 @@ mod tests {
     fn stability_bound_shrinks_with_stiffness() {
         let soft = ContactParams::frictionless(1e6, 0.0);
         let stiff = ContactParams::frictionless(4e6, 0.0);
-        let a = stable_time_step(&soft, 1e-3, 1e-4, 2e-3);
-        let b = stable_time_step(&stiff, 1e-3, 1e-4, 2e-3);
+        let a = stable_time_step(&soft, 1e-3, 1e-4, 2e-3, true);
+        let b = stable_time_step(&stiff, 1e-3, 1e-4, 2e-3, true);
         assert!((a / b - 2.0).abs() < 1e-12);
     }
 }

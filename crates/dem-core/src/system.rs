@@ -154,7 +154,7 @@ impl System {
                 return Err(DemError::DomainTooSmall { axis: a, length: len, range });
             }
         }
-        let (stable_dt, stiffest) = stability_bound(&parts, &cfg.table, &cfg.walls);
+        let (stable_dt, stiffest) = stability_bound(&parts, &cfg.table, &cfg.walls, cfg.convention == Convention::Granrust);
         if cfg.dt > stable_dt {
             return Err(DemError::TimeStepTooLarge { dt: cfg.dt, bound: stable_dt, contact: stiffest });
         }
@@ -734,8 +734,9 @@ fn validate_domain(cfg: &SystemConfig, parts: &Particles) -> Result<()> {
 }
 
 /// The smallest stable time step over all species pairs and walls, with a description
-/// of the stiffest contact. Species are represented by their smallest grain.
-fn stability_bound(parts: &Particles, table: &PairTable, walls: &[Wall]) -> (f64, String) {
+/// of the stiffest contact (`implicit_normal`: the normal damping acts on the end-of-step
+/// velocity). Species are represented by their smallest grain.
+fn stability_bound(parts: &Particles, table: &PairTable, walls: &[Wall], implicit_normal: bool) -> (f64, String) {
     let ns = table.n_species();
     let mut smallest = vec![(f64::INFINITY, f64::INFINITY); ns];
     for i in 0..parts.len() {
@@ -754,13 +755,13 @@ fn stability_bound(parts: &Particles, table: &PairTable, walls: &[Wall]) -> (f64
             if !rb.is_finite() {
                 continue;
             }
-            let bound = stable_time_step(table.get(a, b), ra * rb / (ra + rb), ma * mb / (ma + mb), ra.min(rb));
+            let bound = stable_time_step(table.get(a, b), ra * rb / (ra + rb), ma * mb / (ma + mb), ra.min(rb), implicit_normal);
             if bound < best.0 {
                 best = (bound, format!("species {a} with species {b}"));
             }
         }
         for (w, wall) in walls.iter().enumerate() {
-            let bound = stable_time_step(&wall.params, ra, ma, ra);
+            let bound = stable_time_step(&wall.params, ra, ma, ra, implicit_normal);
             if bound < best.0 {
                 best = (bound, format!("species {a} with wall {w}"));
             }
