@@ -21,6 +21,8 @@ pub struct Snapshot {
     pub image: Vec<[i32; 3]>,
     pub force: Vec<Vec3>,
     pub torque: Vec<Vec3>,
+    /// Normal damping forces of that step per grain (the default rules' next prediction).
+    pub damping: Vec<Vec3>,
     pub reference: Vec<Vec3>,
     pub pairs: Vec<[u32; 2]>,
     /// Contact histories of the pairs and of each wall with each particle.
@@ -48,6 +50,7 @@ impl System {
             image: p.image.clone(),
             force: p.force.clone(),
             torque: p.torque.clone(),
+            damping: p.damping.clone(),
             reference: self.reference.clone(),
             pairs: self.list.pairs.clone(),
             history: self.list.history.clone(),
@@ -76,6 +79,7 @@ impl System {
             ("image", s.image.len()),
             ("force", s.force.len()),
             ("torque", s.torque.len()),
+            ("damping", s.damping.len()),
             ("reference", s.reference.len()),
         ] {
             if len != n {
@@ -110,6 +114,7 @@ impl System {
         p.image.clone_from(&s.image);
         p.force.clone_from(&s.force);
         p.torque.clone_from(&s.torque);
+        p.damping.clone_from(&s.damping);
         self.reference.clone_from(&s.reference);
         self.list = PairList::from_parts(s.pairs.clone(), s.history.clone(), &s.reference, &self.domain);
         self.wall_history.clone_from(&s.wall_history);

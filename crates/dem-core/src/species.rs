@@ -83,31 +83,46 @@ pub fn rayleigh_time(radius_min: f64, density: f64, material: &Material) -> f64 
 /// thesis set-ups (a 5 m/s head-on steel impact reaches about 12 % only momentarily).
 pub const STABILITY_OVERLAP_FRACTION: f64 = 0.1;
 
+/// Coordination and overlap (fraction of the smaller radius) of the dense packs whose
+/// normal damping limits the step of the default rules (see [`stable_time_step`]).
+pub const DENSE_COORDINATION: f64 = 6.0;
+pub const DENSE_OVERLAP_FRACTION: f64 = 0.01;
+
 /// Stability bound of velocity Verlet for one contact, linearised at the overlap
-/// `delta = STABILITY_OVERLAP_FRACTION * r_min`, the smaller of its normal and tangential
-/// bounds. Each is that of the damped oscillator `x'' + 2 z w x' + w^2 x = 0`:
-/// `dt < 2 (sqrt(1 + z^2) - z) / w` when its damping is explicit (evaluated on the half-step
-/// velocity), and `dt < 2 / w` whatever the damping when it acts on the end-of-step
-/// velocity solved with the contact (`implicit_normal`: the default rules' normal damping).
+/// `delta = STABILITY_OVERLAP_FRACTION * r_min`: the smallest of its normal, damping and
+/// tangential bounds. Normal and tangential are those of the damped oscillator
+/// `x'' + 2 z w x' + w^2 x = 0`, `dt < 2 (sqrt(1 + z^2) - z) / w` with explicit damping
+/// (evaluated on the half-step velocity, LAMMPS), `dt < 2 / w` when the damping acts on
+/// the end-of-step velocity solved with the contact (`implicit_normal`, the default rules).
 /// Normal: `w^2 = 3/2 kn sqrt(Reff delta) / meff`, `2 z w = gamma_n sqrt(Reff delta)`.
 /// Tangential: the contact point of two spheres responds to a tangential force with 7/2
 /// of the translational inverse mass (rotation included), so `w^2 = 7/2 kt sqrt(Reff delta)
 /// / meff` and `2 z w = 7/2 gamma_t sqrt(Reff delta)`.
+///
+/// The end-of-step damping is solved per contact: a grain with `Z` contacts receives all
+/// of them at once, which over-corrects its velocity once `Z a / (1 + a) > 2`,
+/// `a = gamma_n sqrt(Reff delta) dt / 2`, so `dt < 4 / ((Z - 2) gamma_n sqrt(Reff delta))`,
+/// taken for the dense packs of the set-ups (`DENSE_COORDINATION` contacts at
+/// `DENSE_OVERLAP_FRACTION`). Measured on a 512-grain bed with table A.3's contacts at
+/// dt = 1.35e-5 s: gamma_n = 2.9e8 runs with an energy residual of 6e-4, 6e8 does not.
 pub fn stable_time_step(params: &ContactParams, reff: f64, meff: f64, r_min: f64, implicit_normal: bool) -> f64 {
-    let delta = STABILITY_OVERLAP_FRACTION * r_min;
-    let poly = (reff * delta).sqrt();
+    let poly = (reff * STABILITY_OVERLAP_FRACTION * r_min).sqrt();
     let oscillator = |stiffness: f64, rate: f64, implicit: bool| {
         let w = (stiffness / meff).sqrt();
         let z = if implicit { 0.0 } else { rate / (2.0 * w) };
         2.0 * ((1.0 + z * z).sqrt() - z) / w
     };
-    let normal = oscillator(1.5 * params.kn * poly, params.gamma_n * poly, implicit_normal);
-    if params.kt == 0.0 {
-        return normal;
+    let mut bound = oscillator(1.5 * params.kn * poly, params.gamma_n * poly, implicit_normal);
+    if implicit_normal && params.gamma_n > 0.0 {
+        let dense_rate = params.gamma_n * (reff * DENSE_OVERLAP_FRACTION * r_min).sqrt();
+        bound = bound.min(4.0 / ((DENSE_COORDINATION - 2.0) * dense_rate));
     }
-    const TANGENTIAL_INVERSE_MASS: f64 = 3.5;
-    let tangential = oscillator(TANGENTIAL_INVERSE_MASS * params.kt * poly, TANGENTIAL_INVERSE_MASS * params.gamma_t * poly, false);
-    normal.min(tangential)
+    if params.kt > 0.0 {
+        const TANGENTIAL_INVERSE_MASS: f64 = 3.5;
+        let (k, rate) = (TANGENTIAL_INVERSE_MASS * params.kt * poly, TANGENTIAL_INVERSE_MASS * params.gamma_t * poly);
+        bound = bound.min(oscillator(k, rate, false));
+    }
+    bound
 }
 
 /// Symmetric table of contact parameters for every pair of species.

@@ -17,9 +17,13 @@ pub struct Particles {
     pub velocity: Vec<Vec3>,
     pub omega: Vec<Vec3>,
     /// End-of-step velocity and spin predicted by the first half kick from the last step's
-    /// accelerations, `v + dt/2 a_prev` (what the damping and the energy tally act on).
+    /// accelerations, `v + dt/2 a_prev` (for the energy tally only).
     pub velocity_end: Vec<Vec3>,
     pub omega_end: Vec<Vec3>,
+    /// The same velocity predicted without the normal damping forces (what the default
+    /// rules' damping acts on), and those forces of the last step summed per grain.
+    pub velocity_free: Vec<Vec3>,
+    pub damping: Vec<Vec3>,
     /// Periodic image counters: unwrapped position = position + image * box length.
     pub image: Vec<[i32; 3]>,
     pub radius: Vec<f64>,
@@ -63,6 +67,8 @@ impl Particles {
         apply(&mut self.omega, order);
         apply(&mut self.velocity_end, order);
         apply(&mut self.omega_end, order);
+        apply(&mut self.velocity_free, order);
+        apply(&mut self.damping, order);
         apply(&mut self.image, order);
         apply(&mut self.radius, order);
         apply(&mut self.mass, order);

@@ -8,7 +8,7 @@ use rayon::ThreadPool;
 use crate::boundary::Domain;
 use crate::contact::{pair_forces, ContactHistory, MindlinHistory, MindlinProjected, NoFriction, PairBuffers, StepRule};
 use crate::error::{require_positive, DemError, Result};
-use crate::integrate::{self, Fault};
+use crate::integrate::{self, Fault, Prediction};
 use crate::neighbor::{CellGrid, PairList};
 use crate::species::{stable_time_step, PairTable};
 use crate::state::{Particles, Vec3, NO_BODY};
@@ -381,8 +381,8 @@ impl System {
         if let Some(lid) = &mut self.lid {
             lid.kick_drift(dt);
         }
-        let spin_end = self.trackers.energy.is_some();
-        let report = integrate::kick_drift(&mut self.parts, &self.reference, &self.domain, &self.gravity, dt, spin_end);
+        let predict = Prediction { end: self.trackers.energy.is_some(), free: self.convention == Convention::Granrust };
+        let report = integrate::kick_drift(&mut self.parts, &self.reference, &self.domain, &self.gravity, dt, predict);
         let drifted = Instant::now();
         self.times.integrate += (drifted - clock).as_secs_f64();
         self.step += 1;
@@ -446,9 +446,10 @@ impl System {
         } = self;
         // Damping on the end-of-step velocity (granrust) or the half-step one (LAMMPS); at
         // set-up the velocities are already those of the current time.
-        let implicit = if *convention == Convention::Granrust { 0.5 * shear_dt } else { 0.0 };
-        let arm = if *convention == Convention::Granrust { 0.5 } else { 0.0 };
-        let rule = StepRule { dt: shear_dt, implicit_dt: implicit, edge_reach };
+        let granrust = *convention == Convention::Granrust;
+        let implicit = if granrust { 0.5 * shear_dt } else { 0.0 };
+        let arm = if granrust { 0.5 } else { 0.0 };
+        let rule = StepRule { dt: shear_dt, implicit_dt: implicit, split_damping: granrust, edge_reach };
         pool.install(|| {
             let start = Instant::now();
             macro_rules! pairs {
@@ -701,6 +702,8 @@ fn validate_particles(cfg: &SystemConfig) -> Result<Particles> {
         omega: cfg.omega.clone(),
         velocity_end: cfg.velocity.clone(),
         omega_end: cfg.omega.clone(),
+        velocity_free: cfg.velocity.clone(),
+        damping: vec![Vec3::zeros(); n],
         image: vec![[0; 3]; n],
         radius: cfg.radius.clone(),
         mass: cfg.mass.clone(),

@@ -198,24 +198,28 @@ pub fn snapshot_to_dict<'py>(py: Python<'py>, s: &Snapshot) -> PyResult<Bound<'p
         ("force", &s.force),
         ("torque", &s.torque),
         ("reference", &s.reference),
+        ("damping", &s.damping),
     ] {
         d.set_item(k, vectors_to_array(py, v))?;
     }
-    let (shear, normal_force) = split_histories(&s.history);
+    let (shear, normal_force, normal_damping) = split_histories(&s.history);
     d.set_item("shear", vectors_to_array(py, &shear))?;
     d.set_item("normal_force", normal_force.into_pyarray(py))?;
+    d.set_item("normal_damping", normal_damping.into_pyarray(py))?;
     let image: Vec<i32> = s.image.iter().flatten().copied().collect();
     d.set_item("image", Array2::from_shape_vec((s.image.len(), 3), image).expect("shape").into_pyarray(py))?;
     let pairs: Vec<u32> = s.pairs.iter().flatten().copied().collect();
     d.set_item("pairs", Array2::from_shape_vec((s.pairs.len(), 2), pairs).expect("shape").into_pyarray(py))?;
-    let (mut wall_shear, mut wall_normal_force) = (Vec::new(), Vec::new());
+    let (mut wall_shear, mut wall_normal_force, mut wall_normal_damping) = (Vec::new(), Vec::new(), Vec::new());
     for w in &s.wall_history {
-        let (shear, normal_force) = split_histories(w);
+        let (shear, normal_force, normal_damping) = split_histories(w);
         wall_shear.push(vectors_to_array(py, &shear));
         wall_normal_force.push(normal_force.into_pyarray(py));
+        wall_normal_damping.push(normal_damping.into_pyarray(py));
     }
     d.set_item("wall_shear", wall_shear)?;
     d.set_item("wall_normal_force", wall_normal_force)?;
+    d.set_item("wall_normal_damping", wall_normal_damping)?;
     d.set_item("drive_phasor", Array2::from_shape_vec((s.drive_phasor.len(), 2), s.drive_phasor.iter().flatten().copied().collect()).expect("shape").into_pyarray(py))?;
     let clumps: Vec<f64> = s.clumps.iter().flatten().copied().collect();
     d.set_item("clumps", Array2::from_shape_vec((s.clumps.len(), 3), clumps).expect("shape").into_pyarray(py))?;
@@ -232,19 +236,27 @@ pub fn snapshot_to_dict<'py>(py: Python<'py>, s: &Snapshot) -> PyResult<Bound<'p
     Ok(d)
 }
 
-/// Contact histories as the checkpoint stores them: shear vectors and normal forces.
-fn split_histories(history: &[ContactHistory]) -> (Vec<Vec3>, Vec<f64>) {
-    history.iter().map(|h| (h.shear, h.normal_force)).unzip()
+/// Contact histories as the checkpoint stores them: shear vectors, normal forces and their
+/// damping parts.
+fn split_histories(history: &[ContactHistory]) -> (Vec<Vec3>, Vec<f64>, Vec<f64>) {
+    let shear = history.iter().map(|h| h.shear).collect();
+    (shear, history.iter().map(|h| h.normal_force).collect(), history.iter().map(|h| h.damping).collect())
 }
 
-/// Contact histories from a checkpoint's shear vectors and normal forces.
-fn join_histories(shear: &Bound<'_, PyAny>, normal_force: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<ContactHistory>> {
+/// Contact histories from a checkpoint's shear vectors, normal forces and damping parts.
+fn join_histories(shear: &Bound<'_, PyAny>, normal_force: &Bound<'_, PyAny>, damping: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<ContactHistory>> {
     let shear = arrays_to_vectors(shear, name)?;
-    let normal_force: Vec<f64> = normal_force.extract::<numpy::PyReadonlyArray1<'_, f64>>()?.as_array().to_vec();
-    if normal_force.len() != shear.len() {
-        return Err(scene_error(&format!("checkpoint: {} normal forces for {} {name} vectors", normal_force.len(), shear.len())));
+    let scalars = |a: &Bound<'_, PyAny>| -> PyResult<Vec<f64>> { Ok(a.extract::<numpy::PyReadonlyArray1<'_, f64>>()?.as_array().to_vec()) };
+    let (normal_force, damping) = (scalars(normal_force)?, scalars(damping)?);
+    if normal_force.len() != shear.len() || damping.len() != shear.len() {
+        return Err(scene_error(&format!(
+            "checkpoint: {} normal forces and {} damping forces for {} {name} vectors",
+            normal_force.len(),
+            damping.len(),
+            shear.len()
+        )));
     }
-    Ok(shear.into_iter().zip(normal_force).map(|(shear, normal_force)| ContactHistory { shear, normal_force }).collect())
+    Ok((0..shear.len()).map(|k| ContactHistory { shear: shear[k], normal_force: normal_force[k], damping: damping[k] }).collect())
 }
 
 pub fn snapshot_from_dict(d: &Bound<'_, PyDict>) -> PyResult<Snapshot> {
@@ -255,8 +267,9 @@ pub fn snapshot_from_dict(d: &Bound<'_, PyDict>) -> PyResult<Snapshot> {
     let pairs_arr: PyReadonlyArray2<'_, u32> = field("pairs")?.extract()?;
     let pairs = pairs_arr.as_array().rows().into_iter().map(|r| [r[0], r[1]]).collect();
     let mut wall_history = Vec::new();
-    for (shear, normal_force) in field("wall_shear")?.try_iter()?.zip(field("wall_normal_force")?.try_iter()?) {
-        wall_history.push(join_histories(&shear?, &normal_force?, "wall_shear")?);
+    let walls = field("wall_shear")?.try_iter()?.zip(field("wall_normal_force")?.try_iter()?).zip(field("wall_normal_damping")?.try_iter()?);
+    for ((shear, normal_force), damping) in walls {
+        wall_history.push(join_histories(&shear?, &normal_force?, &damping?, "wall_shear")?);
     }
     Ok(Snapshot {
         tag,
@@ -268,7 +281,8 @@ pub fn snapshot_from_dict(d: &Bound<'_, PyDict>) -> PyResult<Snapshot> {
         torque: arrays_to_vectors(&field("torque")?, "torque")?,
         reference: arrays_to_vectors(&field("reference")?, "reference")?,
         pairs,
-        history: join_histories(&field("shear")?, &field("normal_force")?, "shear")?,
+        history: join_histories(&field("shear")?, &field("normal_force")?, &field("normal_damping")?, "shear")?,
+        damping: arrays_to_vectors(&field("damping")?, "damping")?,
         wall_history,
         drive_phasor: {
             let a: PyReadonlyArray2<'_, f64> = field("drive_phasor")?.extract()?;

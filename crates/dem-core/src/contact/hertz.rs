@@ -50,8 +50,11 @@ pub struct ContactOutput {
     pub force: Vec3,
     pub torque_i: Vec3,
     pub torque_j: Vec3,
+    /// Signed normal force, its elastic part and its damping part (the rest, up to the
+    /// clip, before any edge correction).
     pub normal: f64,
     pub elastic: f64,
+    pub damping: f64,
     pub dissipation: f64,
 }
 
@@ -61,11 +64,12 @@ pub struct ContactOutput {
 /// the tangential law `T` acting at the contact point.
 ///
 /// `k` holds the half-step velocities the force pass sees, `end` the end-of-step
-/// velocities predicted from the last step's accelerations (`v + dt/2 a_prev`).
-/// Velocity Verlet evaluates forces with the half-step velocities, which makes a damped
-/// contact only first-order accurate (LAMMPS' behaviour, `implicit_dt = 0`). With
-/// `implicit_dt = dt/2` the damping acts on the end-of-step normal velocity instead (see
-/// [`normal_damping`]), which makes damped impacts second order and vanishes with the
+/// velocities predicted from the last step's accelerations (`v + dt/2 a_prev`, for the
+/// energy tally), `vn_free` the end-of-step normal velocity predicted without the normal
+/// damping forces. Velocity Verlet evaluates forces with the half-step velocities, which
+/// makes a damped contact only first-order accurate (LAMMPS' behaviour, `implicit_dt = 0`).
+/// With `implicit_dt = dt/2` the damping acts on the end-of-step normal velocity instead
+/// (see [`normal_damping`]), which makes damped impacts second order and vanishes with the
 /// relative normal velocity, so a contact at rest carries exactly the Hertz force.
 /// `shear_dt` is the time over which the shear history grows (`dt`, or less for a contact
 /// that began inside the step, see `edge::shear_time`). The caller finishes the contact
@@ -77,6 +81,7 @@ pub fn hertz_mindlin<T: Tangential, const ENERGY: bool>(
     g: &ContactGeometry,
     k: &Kinematics,
     end: &Kinematics,
+    vn_free: f64,
     history: &mut ContactHistory,
     shear_dt: f64,
     implicit_dt: f64,
@@ -84,9 +89,10 @@ pub fn hertz_mindlin<T: Tangential, const ENERGY: bool>(
     let n = g.normal;
     let poly = (g.reff * g.delta).sqrt();
     let elastic = poly * p.kn * g.delta;
-    let damping = normal_damping(p, g, poly, elastic, k, end, history.normal_force, implicit_dt);
+    let damping = normal_damping(p, g, poly, elastic, k, vn_free, history, implicit_dt);
     let normal_force = (elastic + damping).max(p.normal_floor());
-    let mut out = ContactOutput { force: n * normal_force, normal: normal_force, elastic, ..ContactOutput::default() };
+    let mut out =
+        ContactOutput { force: n * normal_force, normal: normal_force, elastic, damping: normal_force - elastic, ..ContactOutput::default() };
     if T::ACTIVE {
         let (vc, vcn) = k.contact_velocity(g);
         let vt = vc - n * vcn;
@@ -112,14 +118,18 @@ pub fn hertz_mindlin<T: Tangential, const ENERGY: bool>(
 /// The normal damping force `-meff gamma_n sqrt(Reff delta) u` (signed along the normal).
 ///
 /// With `h = implicit_dt = 0`, `u` is the half-step normal velocity (LAMMPS). Otherwise `u`
-/// is the end-of-step normal velocity `u_pred + h (F - F_prev) / meff`: `u_pred` is predicted
-/// from the last step's accelerations of both bodies, which include this contact's last
-/// force `F_prev` and everything else acting on them (gravity, other contacts, walls); the
-/// change of this contact's own force, `F = elastic + damping`, is taken implicitly, which
-/// keeps the damping stable for any `gamma_n dt`. Solved for the damping:
-/// `-meff c (u_pred + h (elastic - F_prev) / meff) / (1 + c h)` with `c = gamma_n sqrt(Reff delta)`.
-/// At rest `u_pred = 0` and `F_prev = elastic`, so the damping vanishes. For a lone pair the
-/// prediction holds `F_prev` alone and this is the exact end-of-step damping of the contact.
+/// is the end-of-step normal velocity `u_free + h (F_free - F_free,prev + F_d) / meff`:
+/// `u_free` is predicted from the last step's accelerations of both bodies without the
+/// normal damping forces: gravity, walls, every contact's elastic and tangential force,
+/// this contact's own last damping-free force `F_free,prev` among them. The change of that
+/// force since, and the damping `F_d` itself, are taken implicitly:
+/// `F_d = -c (meff u_free + h (elastic - F_free,prev)) / (1 + c h)`, `c = gamma_n sqrt(Reff delta)`.
+/// At rest `u_free = 0` and nothing changes, so the damping vanishes; for a lone pair this
+/// is the exact end-of-step damping of the contact. The damping of the neighbouring contacts
+/// is left out of the prediction: it would feed each contact's damping into the next
+/// step's damping of its neighbours, a lagged iteration that diverges in dense packs once
+/// `c dt` times the coordination exceeds a few; left out, the damping is stable for any
+/// `gamma_n dt`, and it is small wherever the grains move slowly.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn normal_damping(
@@ -128,16 +138,16 @@ fn normal_damping(
     poly: f64,
     elastic: f64,
     k: &Kinematics,
-    end: &Kinematics,
-    previous: f64,
+    vn_free: f64,
+    history: &ContactHistory,
     h: f64,
 ) -> f64 {
     let rate = p.gamma_n * poly;
     if h == 0.0 {
         return -g.meff * rate * (k.v_i - k.v_j).dot(&g.normal);
     }
-    let predicted = (end.v_i - end.v_j).dot(&g.normal);
-    -rate * (g.meff * predicted + h * (elastic - previous)) / (1.0 + rate * h)
+    let previous_free = history.normal_force - history.damping;
+    -rate * (g.meff * vn_free + h * (elastic - previous_free)) / (1.0 + rate * h)
 }
 
 /// Finish a contact once its normal force is final (edge correction added): with
@@ -156,7 +166,7 @@ pub fn close_contact<const ENERGY: bool>(
         let vn_end = (end.v_i - end.v_j).dot(normal) + 0.5 * dt * (out.normal - history.normal_force) / meff;
         out.dissipation -= (out.normal - out.elastic) * vn_end;
     }
-    history.normal_force = out.normal;
+    (history.normal_force, history.damping) = (out.normal, out.damping);
 }
 
 /// Elastic energy stored in a contact: Hertz `2/5 kn sqrt(Reff) delta^(5/2)` plus the
@@ -184,7 +194,7 @@ mod tests {
     fn static_normal_force_is_hertz() {
         let k = Kinematics { v_i: Vec3::zeros(), omega_i: Vec3::zeros(), v_j: Vec3::zeros(), omega_j: Vec3::zeros() };
         let delta = 1e-5;
-        let out = hertz_mindlin::<NoFriction, false>(&steel(), &geometry(delta), &k, &k, &mut ContactHistory::default(), 1e-5, 0.0);
+        let out = hertz_mindlin::<NoFriction, false>(&steel(), &geometry(delta), &k, &k, 0.0, &mut ContactHistory::default(), 1e-5, 0.0);
         let expected = 153e6 * (1e-3f64).sqrt() * delta.powf(1.5);
         assert!((out.force.x - expected).abs() < 1e-12 * expected);
     }
@@ -193,7 +203,7 @@ mod tests {
     fn approaching_grains_feel_extra_repulsion() {
         let k = Kinematics { v_i: Vec3::new(-1.0, 0.0, 0.0), omega_i: Vec3::zeros(), v_j: Vec3::zeros(), omega_j: Vec3::zeros() };
         let g = geometry(1e-5);
-        let out = hertz_mindlin::<NoFriction, false>(&steel(), &g, &k, &k, &mut ContactHistory::default(), 1e-5, 0.0);
+        let out = hertz_mindlin::<NoFriction, false>(&steel(), &g, &k, &k, 0.0, &mut ContactHistory::default(), 1e-5, 0.0);
         let poly = (g.reff * g.delta).sqrt();
         let expected = poly * (153e6 * 1e-5 + g.meff * 3.1e4);
         assert!((out.force.x - expected).abs() < 1e-12 * expected);
@@ -206,7 +216,7 @@ mod tests {
         let delta = 2e-5;
         let g = geometry(delta);
         let mut history = ContactHistory::default();
-        let out = hertz_mindlin::<MindlinHistory, false>(&steel(), &g, &k, &k, &mut history, 1e-5, 0.0);
+        let out = hertz_mindlin::<MindlinHistory, false>(&steel(), &g, &k, &k, 0.0, &mut history, 1e-5, 0.0);
         let dist = 4e-3 - delta;
         let r_ij = g.normal * dist;
         let total = r_ij.cross(&out.force) + out.torque_i + out.torque_j;

@@ -17,10 +17,12 @@ use crate::state::Vec3;
 pub struct ContactHistory {
     /// Accumulated tangential displacement of i relative to j (the Mindlin spring).
     pub shear: Vec3,
-    /// Normal force the contact exerted at the last step, edge correction included: the
-    /// end-of-step velocity the damping acts on is predicted from the last accelerations,
-    /// which hold this force; the contact's own change since is taken implicitly.
+    /// Normal force the contact exerted at the last step, edge correction included, and
+    /// its damping part: the end-of-step velocity the damping acts on is predicted from the
+    /// last accelerations without damping, which hold the rest of this force; the
+    /// contact's own change since is taken implicitly (see `hertz::normal_damping`).
     pub normal_force: f64,
+    pub damping: f64,
 }
 
 impl ContactHistory {
@@ -40,6 +42,9 @@ pub struct StepRule {
     /// Normal damping on the end-of-step velocity over this time (see [`hertz_mindlin`]);
     /// 0 gives LAMMPS' explicit damping on the half-step velocity.
     pub implicit_dt: f64,
+    /// Whether the normal damping forces are also summed per grain (`Particles::damping`),
+    /// for the next step's damping-free velocity prediction (the default rules).
+    pub split_damping: bool,
     /// The edge correction of contacts that begin or end within the step (module `edge`):
     /// `Some(reach)` with the farthest two surfaces can approach or part in one step
     /// (which bounds the separated pairs worth looking at), or `None` for off.

@@ -23,6 +23,8 @@ pub struct PairContact {
     pub j: u32,
     pub force: Vec3,
     pub torque: [Vec3; 2],
+    /// Normal damping force on `i` (summed per grain with the default rules).
+    pub damping: Vec3,
     /// Power dissipated in the contact at the end of the step (only when tracked), W.
     pub dissipation: f64,
 }
@@ -66,7 +68,11 @@ pub fn pair_forces<T: Tangential, const ENERGY: bool>(
         (false, true) => pass::<T, ENERGY, false, true>(parts, table, list, buffers, arm_factor, rule, reach),
         (false, false) => pass::<T, ENERGY, false, false>(parts, table, list, buffers, arm_factor, rule, reach),
     }
-    scatter::<T>(parts, buffers);
+    if rule.split_damping {
+        scatter::<T, true>(parts, buffers);
+    } else {
+        scatter::<T, false>(parts, buffers);
+    }
 }
 
 fn pass<T: Tangential, const ENERGY: bool, const PERIODIC: bool, const EDGE: bool>(
@@ -143,12 +149,13 @@ fn evaluate<T: Tangential, const ENERGY: bool, const PERIODIC: bool, const EDGE:
         arm_j: rj - arm_factor * delta,
     };
     let kin = Kinematics { v_i: p.velocity[i], omega_i: p.omega[i], v_j: p.velocity[j], omega_j: p.omega[j] };
-    let end = end_kinematics::<ENERGY>(p, i, j, rule, &kin);
+    let end = end_kinematics::<ENERGY>(p, i, j, &kin);
     let params = table.get(p.species[i] as usize, p.species[j] as usize);
     let vn = if EDGE { (kin.v_i - kin.v_j).dot(&geometry.normal) } else { 0.0 };
     let mut out = if touching {
         let shear_dt = if EDGE { shear_time(delta, vn, rule.dt) } else { rule.dt };
-        hertz_mindlin::<T, ENERGY>(params, &geometry, &kin, &end, history, shear_dt, rule.implicit_dt)
+        let vn_free = if rule.implicit_dt > 0.0 { (p.velocity_free[i] - p.velocity_free[j]).dot(&geometry.normal) } else { 0.0 };
+        hertz_mindlin::<T, ENERGY>(params, &geometry, &kin, &end, vn_free, history, shear_dt, rule.implicit_dt)
     } else {
         ContactOutput::default()
     };
@@ -159,22 +166,29 @@ fn evaluate<T: Tangential, const ENERGY: bool, const PERIODIC: bool, const EDGE:
     if EDGE && !touching && out.force == Vec3::zeros() {
         return None;
     }
-    Some(PairContact { i: pair[0], j: pair[1], force: out.force, torque: [out.torque_i, out.torque_j], dissipation: out.dissipation })
+    Some(PairContact {
+        i: pair[0],
+        j: pair[1],
+        force: out.force,
+        torque: [out.torque_i, out.torque_j],
+        damping: geometry.normal * out.damping,
+        dissipation: out.dissipation,
+    })
 }
 
-/// The end-of-step velocities of a pair predicted by the kick (read only where the damping
-/// or the energy tally uses them; the spins only for the tally).
+/// The end-of-step velocities of a pair predicted by the kick, read only for the energy
+/// tally.
 #[inline(always)]
-fn end_kinematics<const ENERGY: bool>(p: &Particles, i: usize, j: usize, rule: &StepRule, kin: &Kinematics) -> Kinematics {
-    if !ENERGY && rule.implicit_dt == 0.0 {
+fn end_kinematics<const ENERGY: bool>(p: &Particles, i: usize, j: usize, kin: &Kinematics) -> Kinematics {
+    if !ENERGY {
         return *kin;
     }
-    let (omega_i, omega_j) = if ENERGY { (p.omega_end[i], p.omega_end[j]) } else { (Vec3::zeros(), Vec3::zeros()) };
-    Kinematics { v_i: p.velocity_end[i], omega_i, v_j: p.velocity_end[j], omega_j }
+    Kinematics { v_i: p.velocity_end[i], omega_i: p.omega_end[i], v_j: p.velocity_end[j], omega_j: p.omega_end[j] }
 }
 
-/// Add the contacts to the particles in pair order (onto forces the kick left at zero).
-fn scatter<T: Tangential>(parts: &mut Particles, buffers: &PairBuffers) {
+/// Add the contacts to the particles in pair order (onto forces the kick left at zero),
+/// and with `DAMPING` their normal damping forces to `parts.damping`.
+fn scatter<T: Tangential, const DAMPING: bool>(parts: &mut Particles, buffers: &PairBuffers) {
     for c in buffers.contacts() {
         let (i, j) = (c.i as usize, c.j as usize);
         parts.force[i] += c.force;
@@ -182,6 +196,10 @@ fn scatter<T: Tangential>(parts: &mut Particles, buffers: &PairBuffers) {
         if T::ACTIVE {
             parts.torque[i] += c.torque[0];
             parts.torque[j] += c.torque[1];
+        }
+        if DAMPING {
+            parts.damping[i] += c.damping;
+            parts.damping[j] -= c.damping;
         }
     }
 }

@@ -156,7 +156,8 @@ pub fn wall_forces(
 /// The contact of grain `i` with the wall: its normal and the kernel's output, or `None`
 /// (then the grain's history with this wall ends). With `EDGE`, a grain that left the
 /// surface during the step (within `reach` of it) gets the release correction. `p` holds
-/// the grain's position, half-step and predicted end-of-step velocities, radius and mass.
+/// the grain's position, half-step and predicted end-of-step velocities (all forces, for
+/// the energy tally, and damping-free, for the damping), radius and mass.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool, const EDGE: bool>(
@@ -164,12 +165,12 @@ fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool, const EDGE: bool
     surface: &S,
     i: usize,
     (offset, wall_velocity): (Vec3, Vec3),
-    p: (&Vec3, Kinematics, Kinematics, f64, f64),
+    p: (&Vec3, Kinematics, Kinematics, Vec3, f64, f64),
     history: &mut ContactHistory,
     rule: &StepRule,
     reach: f64,
 ) -> Option<(Vec3, ContactOutput)> {
-    let (position, kin, end, r, mass) = p;
+    let (position, kin, end, free, r, mass) = p;
     // Every surface's overlap is linear in the radius: asking with `r + reach` finds the
     // grains up to `reach` away, with the same normal.
     let probe = if EDGE { r + reach } else { r };
@@ -189,7 +190,8 @@ fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool, const EDGE: bool
         let arm_i = r - wall.arm.overlap_factor() * delta;
         let geometry = ContactGeometry { normal, delta, reff: r, meff: mass, arm_i, arm_j: 0.0 };
         let shear_dt = if EDGE { shear_time(delta, vn, rule.dt) } else { rule.dt };
-        hertz_mindlin::<T, ENERGY>(&wall.params, &geometry, &kin, &end, history, shear_dt, rule.implicit_dt)
+        let vn_free = (free - wall_velocity).dot(&normal);
+        hertz_mindlin::<T, ENERGY>(&wall.params, &geometry, &kin, &end, vn_free, history, shear_dt, rule.implicit_dt)
     } else {
         ContactOutput::default()
     };
@@ -200,42 +202,39 @@ fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool, const EDGE: bool
     (touching || out.force != Vec3::zeros()).then_some((normal, out))
 }
 
-/// The kinematics of grain `i` against a wall moving at `wall_velocity`: half-step and
-/// predicted end-of-step (the latter read only where the damping or the energy tally uses
-/// it; the spin only for the tally).
-#[inline(always)]
-fn grain_kinematics<const ENERGY: bool>(g: &GrainView<'_>, i: usize, wall_velocity: Vec3, rule: &StepRule) -> (Kinematics, Kinematics) {
-    let kin = Kinematics { v_i: g.velocity[i], omega_i: g.omega[i], v_j: wall_velocity, omega_j: Vec3::zeros() };
-    if !ENERGY && rule.implicit_dt == 0.0 {
-        return (kin, kin);
-    }
-    let omega_i = if ENERGY { g.omega_end[i] } else { Vec3::zeros() };
-    (kin, Kinematics { v_i: g.velocity_end[i], omega_i, ..kin })
-}
-
-/// What a wall pass reads of the grains (their forces and torques are written).
+/// What a wall pass reads of the grains (their forces, torques and damping forces are
+/// written).
 struct GrainView<'a> {
     position: &'a [Vec3],
     velocity: &'a [Vec3],
     omega: &'a [Vec3],
     velocity_end: &'a [Vec3],
     omega_end: &'a [Vec3],
+    velocity_free: &'a [Vec3],
     radius: &'a [f64],
     mass: &'a [f64],
 }
 
+/// The arrays a wall pass writes: force, torque and normal damping force of each grain.
+type GrainOutputs<'a> = (&'a mut [Vec3], &'a mut [Vec3], &'a mut [Vec3]);
+
 impl<'a> GrainView<'a> {
-    /// The read-only arrays of `parts`, and its forces and torques to write.
-    fn split(parts: &'a mut Particles) -> (Self, &'a mut [Vec3], &'a mut [Vec3]) {
-        let Particles { position, velocity, omega, velocity_end, omega_end, radius, mass, force, torque, .. } = parts;
-        (Self { position, velocity, omega, velocity_end, omega_end, radius, mass }, force, torque)
+    /// The read-only arrays of `parts`, and the ones to write.
+    fn split(parts: &'a mut Particles) -> (Self, GrainOutputs<'a>) {
+        let Particles { position, velocity, omega, velocity_end, omega_end, velocity_free, radius, mass, force, torque, damping, .. } =
+            parts;
+        (Self { position, velocity, omega, velocity_end, omega_end, velocity_free, radius, mass }, (force, torque, damping))
     }
 
-    /// What [`grain_contact`] needs of grain `i`.
+    /// What [`grain_contact`] needs of grain `i` against a wall moving at `wall_velocity`:
+    /// the predicted velocities are read only where the energy tally or the damping uses
+    /// them.
     #[inline(always)]
-    fn grain<const ENERGY: bool>(&self, i: usize, wall_velocity: Vec3, rule: &StepRule) -> (&Vec3, Kinematics, Kinematics, f64, f64) {
-        let (kin, end) = grain_kinematics::<ENERGY>(self, i, wall_velocity, rule);
-        (&self.position[i], kin, end, self.radius[i], self.mass[i])
+    fn grain<const ENERGY: bool>(&self, i: usize, wall_velocity: Vec3, rule: &StepRule) -> (&Vec3, Kinematics, Kinematics, Vec3, f64, f64) {
+        let kin = Kinematics { v_i: self.velocity[i], omega_i: self.omega[i], v_j: wall_velocity, omega_j: Vec3::zeros() };
+        let end = if ENERGY { Kinematics { v_i: self.velocity_end[i], omega_i: self.omega_end[i], ..kin } } else { kin };
+        let free = if rule.implicit_dt > 0.0 { self.velocity_free[i] } else { kin.v_i };
+        (&self.position[i], kin, end, free, self.radius[i], self.mass[i])
     }
 }
 
@@ -253,6 +252,19 @@ fn out_of_reach(far: Option<(&[f64], f64)>, i: usize, history: &mut ContactHisto
     out
 }
 
+/// Add a wall contact's force and torque to its grain, and its normal damping force where
+/// the default rules sum it.
+#[inline(always)]
+fn add_to_grain<T: Tangential>(out: &ContactOutput, normal: &Vec3, rule: &StepRule, (f, tq, d): (&mut Vec3, &mut Vec3, &mut Vec3)) {
+    *f += out.force;
+    if T::ACTIVE {
+        *tq += out.torque_i;
+    }
+    if rule.split_damping {
+        *d += normal * out.damping;
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 fn pass<S: Surface, T: Tangential, const EDGE: bool>(
     wall: &Wall,
@@ -264,23 +276,20 @@ fn pass<S: Surface, T: Tangential, const EDGE: bool>(
     reach: f64,
     far: Option<(&[f64], f64)>,
 ) {
-    let (grains, force, torque) = GrainView::split(parts);
+    let (grains, (force, torque, damping)) = GrainView::split(parts);
     force
         .par_iter_mut()
-        .zip(torque.par_iter_mut())
+        .zip(torque.par_iter_mut().zip(damping.par_iter_mut()))
         .zip(history.par_iter_mut())
         .enumerate()
         .with_min_len(MIN_LEN)
-        .for_each(|(i, ((f, tq), h))| {
+        .for_each(|(i, ((f, (tq, d)), h))| {
             if out_of_reach(far, i, h) {
                 return;
             }
             let grain = grains.grain::<false>(i, motion.1, rule);
-            if let Some((_, out)) = grain_contact::<S, T, false, EDGE>(wall, surface, i, motion, grain, h, rule, reach) {
-                *f += out.force;
-                if T::ACTIVE {
-                    *tq += out.torque_i;
-                }
+            if let Some((normal, out)) = grain_contact::<S, T, false, EDGE>(wall, surface, i, motion, grain, h, rule, reach) {
+                add_to_grain::<T>(&out, &normal, rule, (f, tq, d));
             }
         });
 }
@@ -299,15 +308,15 @@ fn pass_recorded<S: Surface, T: Tangential, const EDGE: bool>(
     reach: f64,
     far: Option<(&[f64], f64)>,
 ) {
-    let (grains, force, torque) = GrainView::split(parts);
+    let (grains, (force, torque, damping)) = GrainView::split(parts);
     force
         .par_iter_mut()
-        .zip(torque.par_iter_mut())
+        .zip(torque.par_iter_mut().zip(damping.par_iter_mut()))
         .zip(history.par_iter_mut())
         .zip(record.force.par_iter_mut().zip(record.dissipation.par_iter_mut()))
         .enumerate()
         .with_min_len(MIN_LEN)
-        .for_each(|(i, (((f, tq), h), (rec, diss)))| {
+        .for_each(|(i, (((f, (tq, d)), h), (rec, diss)))| {
             if out_of_reach(far, i, h) {
                 (*rec, *diss) = ([Vec3::zeros(); 2], 0.0);
                 return;
@@ -315,10 +324,7 @@ fn pass_recorded<S: Surface, T: Tangential, const EDGE: bool>(
             let grain = grains.grain::<true>(i, motion.1, rule);
             (*rec, *diss) = match grain_contact::<S, T, true, EDGE>(wall, surface, i, motion, grain, h, rule, reach) {
                 Some((normal, out)) => {
-                    *f += out.force;
-                    if T::ACTIVE {
-                        *tq += out.torque_i;
-                    }
+                    add_to_grain::<T>(&out, &normal, rule, (f, tq, d));
                     let fn_part = normal * out.force.dot(&normal);
                     ([fn_part, out.force - fn_part], out.dissipation)
                 }
