@@ -176,11 +176,12 @@ def _kernel_has(*names: str) -> bool:
 
 
 @pytest.mark.skipif(not _kernel_has("observe"), reason="energy_balance needs System.observe (kernel)")
-def test_energy_balance_residual_is_small_and_grows_with_dt(tmp_path):
-    """A vibrated dense bed: the residual of the energy balance (drive work - dissipated -
-    change of kinetic + potential + elastic energy) stays below 1e-3 of the energy that
-    went through the system (drive work + dissipated) at dt = 0.05 t_ray, and grows when dt
-    is raised to 0.2 t_ray (velocity Verlet: O(dt^2))."""
+def test_energy_balance_residual_is_small_and_second_order(tmp_path):
+    """The energy balance recorded in a run file (drive work - dissipated - change of
+    kinetic + potential + elastic energy): its residual, relative to the energy that went
+    through the system, falls at second order from dt = 0.2 t_ray to 0.05 t_ray (16x less;
+    a first-order tally gives 4x). The scenes of tests/test_accuracy_energy.py check the
+    order on a dense vibrated bed, a frictional gas and an oblique wall impact."""
     def relative_residual(fraction: float) -> float:
         text = SCENE.replace("dt = 1e-5", f'dt = "{fraction} t_ray"').replace("velocity_sigma = 0.3", "velocity_sigma = 0.01")
         text = text.split("[record]")[0] + "[record]\nenergy_balance = 1e-3\n"
@@ -191,8 +192,9 @@ def test_energy_balance_residual_is_small_and_grows_with_dt(tmp_path):
         return float(np.abs(eb["residual"]).max() / through)
 
     small, large = relative_residual(0.05), relative_residual(0.2)
-    assert small < 1e-3
-    assert large > small
+    print(f"\nresidual / throughput: {large:.2e} at 0.2 t_ray, {small:.2e} at 0.05 t_ray")
+    assert small < 1e-4
+    assert large / small > 10.0
 
 
 def test_angular_momentum_is_conserved_without_tangential_walls(tmp_path):
