@@ -1,9 +1,11 @@
-"""Peer comparison with LAMMPS (legacy gran/hertz/history + nve/sphere) on the same dense
-periodic box: with convention="lammps" granrust runs the same physics, so the two
-trajectories agree to round-off over a short run. Skipped when LAMMPS is not installed
+"""Peer comparison with LAMMPS (legacy gran/hertz/history, fix wall/gran, nve/sphere),
+grain by grain: with convention="lammps" granrust runs LAMMPS' rules, so every grain's
+position, velocity and spin agree to round-off over a short run, on a dense periodic box
+and on a vibrated frictional bed on a plate. Skipped when LAMMPS is not installed
 (`pip install 'lammps[mpi]'`, with LD_LIBRARY_PATH=<venv>/lib as scripts/test.sh sets)."""
 from __future__ import annotations
 
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -11,7 +13,9 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benches"))
-lammps_box = pytest.importorskip("lammps_box")
+lammps_peer = pytest.importorskip("lammps_peer")
+
+from granrust.scenes import TABLE_A1, fcc_box, gaussian_velocities  # noqa: E402
 
 
 def _lammps_available() -> bool:
@@ -26,24 +30,92 @@ def _lammps_available() -> bool:
 
 pytestmark = pytest.mark.skipif(not _lammps_available(), reason="LAMMPS (pip install 'lammps[mpi]') not available")
 
+R = 2e-3
+DT = 1.35e-5
+STEPS = (1, 10, 50, 100, 200)
+#: Round-off: positions to 1e-10 of a radius, velocities and spins to 1e-9 of their scale
+#: (differences start at 1e-16 and grow with the collisions).
+SAME = 1e-9
 
-@pytest.mark.parametrize("convention, same", [("lammps", True), ("granrust", False)])
-def test_same_box_same_trajectory_as_lammps(convention: str, same: bool) -> None:
-    packing = lammps_box.fcc_box(4, lammps_box.RADIUS, 0.6)
-    vel = lammps_box.gaussian_velocities(len(packing.positions), 0.5, seed=3)
-    lammps_box.CONVENTION = convention
-    try:
-        g = lammps_box.granrust_run(packing.positions, vel, packing.box, 200, 1)
-    finally:
-        lammps_box.CONVENTION = "lammps"
-    peer = lammps_box.lammps_run(packing.positions, vel, packing.box, 200)
-    rel = abs(g.kinetic_energy / peer.kinetic_energy - 1)
-    print(f"\n{convention}: |KE_g/KE_l - 1| = {rel:.2e}, Z_g = {g.mean_contacts:.4f}, Z_l = {peer.mean_contacts:.4f}")
-    if same:
-        assert rel < 1e-10
-        assert g.mean_contacts == peer.mean_contacts
-    else:
-        # granrust's own rules (arm R - delta/2, implicit damping) differ from LAMMPS' by
-        # O(delta/R) per contact: measurably, yet close.
-        assert 1e-10 < rel < 5e-2
-    assert np.isfinite(g.kinetic_energy)
+
+def dense_box() -> "lammps_peer.PeerScene":
+    """256 grains on an FCC lattice compressed 0.1 % past close packing: every grain
+    touches its 12 neighbours, and the pack, shaken by 0.5 m/s, stays jammed."""
+    packing = fcc_box(4, R, np.pi / (3 * np.sqrt(2)))
+    squeeze = 0.999
+    n = len(packing.positions)
+    rng = np.random.default_rng(7)
+    return lammps_peer.PeerScene(packing.positions * squeeze, gaussian_velocities(n, 0.5, seed=3),
+                                 rng.normal(0.0, 100.0, (n, 3)), R, 8000.0, tuple(packing.box * squeeze),
+                                 TABLE_A1.grain, DT, 0.2 * R)
+
+
+def vibrated_bed(mu: float = TABLE_A1.grain.mu) -> "lammps_peer.PeerScene":
+    """144 spinning grains in four layers on a plate wiggling at 200 Hz (Gamma = 8), with
+    gravity and table A.1's frictional grain and wall contacts."""
+    rng = np.random.default_rng(4)
+    n_side = 6
+    length = n_side * 2.05 * R
+    sites = (np.arange(n_side) + 0.5) * length / n_side
+    pos = np.array([(x, y, R * 0.999 + k * 2.0 * R * 0.9995) for k in range(4) for x in sites for y in sites])
+    pos[:, :2] += rng.uniform(-3e-5, 3e-5, (len(pos), 2))
+    grain = dataclasses.replace(TABLE_A1.grain, mu=mu)
+    wall = dataclasses.replace(TABLE_A1.wall, mu=mu)
+    return lammps_peer.PeerScene(pos, rng.normal(0, 0.2, pos.shape), rng.normal(0, 50.0, pos.shape), R, 8000.0,
+                                 (length, length, 0.05), grain, DT, 0.2 * R, periodic_z=False, wall=wall,
+                                 wiggle=(5.0e-5, 0.005), gravity=9.81)
+
+
+def differences(a, b) -> tuple[float, float, float]:
+    """Largest per-grain differences of position (in radii), velocity and spin (relative
+    to the largest of each in `b`), over all reported steps."""
+    return (np.abs(a.position - b.position).max() / R,
+            np.abs(a.velocity - b.velocity).max() / np.abs(b.velocity).max(),
+            np.abs(a.omega - b.omega).max() / np.abs(b.omega).max())
+
+
+@pytest.fixture(scope="module")
+def box_runs():
+    scene = dense_box()
+    return scene, lammps_peer.lammps_trajectory(scene, STEPS)
+
+
+def test_dense_box_same_trajectories_as_lammps(box_runs):
+    scene, peer = box_runs
+    ours = lammps_peer.granrust_trajectory(scene, STEPS)
+    dx, dv, dw = differences(ours, peer)
+    print(f"\ndense box: {peer.contacts_per_grain.min():.2f}-{peer.contacts_per_grain.max():.2f} contacts per grain; "
+          f"largest differences: position {dx:.1e} R, velocity {dv:.1e}, spin {dw:.1e}")
+    assert peer.contacts_per_grain.min() > 5.0, "the box must stay dense"
+    assert np.array_equal(ours.contacts_per_grain, peer.contacts_per_grain)
+    assert max(dx, dv, dw) < SAME
+
+
+def test_granrust_rules_differ_from_lammps_by_their_known_terms(box_runs):
+    """granrust's own rules (tangential force at R - delta/2, damping on the end-of-step
+    velocity, turned histories) differ from LAMMPS' by O(delta/R) and O(gamma dt) per
+    contact: measurably, yet close."""
+    scene, peer = box_runs
+    ours = lammps_peer.granrust_trajectory(scene, STEPS, convention="granrust")
+    dx, dv, dw = differences(ours, peer)
+    print(f"\ngranrust rules on the dense box: position {dx:.1e} R, velocity {dv:.1e}, spin {dw:.1e}")
+    assert 1e-6 < dv < 0.2
+    assert dx < 1e-2
+
+
+def test_vibrated_bed_with_frictional_walls_same_trajectories_as_lammps():
+    """The plate's fix wall/gran: its projected history, its torque arm at the grain's
+    surface and its reset of a capped history (see MindlinWallLegacy), the pair style's
+    zero-history branch at set-up; the Coulomb cap does act (with mu = 1000 the bed ends
+    elsewhere)."""
+    scene = vibrated_bed()
+    steps = STEPS + (400,)
+    ours, peer = lammps_peer.granrust_trajectory(scene, steps), lammps_peer.lammps_trajectory(scene, steps)
+    dx, dv, dw = differences(ours, peer)
+    stuck = lammps_peer.lammps_trajectory(vibrated_bed(mu=1000.0), steps)
+    sliding = differences(stuck, peer)[1]
+    print(f"\nvibrated bed: {peer.contacts_per_grain.mean():.2f} pair contacts per grain; largest differences: "
+          f"position {dx:.1e} R, velocity {dv:.1e}, spin {dw:.1e}; mu = 1000 moves velocities by {sliding:.1e}")
+    assert peer.contacts_per_grain.mean() > 0.5
+    assert sliding > 1e-3
+    assert max(dx, dv, dw) < SAME

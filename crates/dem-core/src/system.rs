@@ -449,7 +449,7 @@ impl System {
         let granrust = *convention == Convention::Granrust;
         let implicit = if granrust { 0.5 * shear_dt } else { 0.0 };
         let arm = if granrust { 0.5 } else { 0.0 };
-        let rule = StepRule { dt: shear_dt, implicit_dt: implicit, split_damping: granrust, edge_reach };
+        let rule = StepRule { dt: shear_dt, implicit_dt: implicit, split_damping: granrust, legacy_walls: !granrust, edge_reach };
         pool.install(|| {
             let start = Instant::now();
             macro_rules! pairs {

@@ -8,7 +8,7 @@ mod tangential;
 pub use edge::{add_edge, edge_force, shear_time};
 pub use hertz::{close_contact, elastic_energy, hertz_mindlin, ContactGeometry, ContactOutput, Kinematics};
 pub use pairs::{pair_forces, PairBuffers, PairContact};
-pub use tangential::{MindlinHistory, MindlinProjected, NoFriction, Tangential};
+pub use tangential::{MindlinHistory, MindlinProjected, MindlinWallLegacy, NoFriction, Tangential};
 
 use crate::state::Vec3;
 
@@ -45,6 +45,9 @@ pub struct StepRule {
     /// Whether the normal damping forces are also summed per grain (`Particles::damping`),
     /// for the next step's damping-free velocity prediction (the default rules).
     pub split_damping: bool,
+    /// LAMMPS' legacy wall rules: tangential force at the grain's surface and the
+    /// projected shear history of `MindlinProjected` (as for its pairs).
+    pub legacy_walls: bool,
     /// The edge correction of contacts that begin or end within the step (module `edge`):
     /// `Some(reach)` with the farthest two surfaces can approach or part in one step
     /// (which bounds the separated pairs worth looking at), or `None` for off.

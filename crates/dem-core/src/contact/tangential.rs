@@ -69,7 +69,11 @@ impl Tangential for MindlinHistory {
 
 /// The same Mindlin law with LAMMPS' legacy history update: the increment `v_t dt` is
 /// added first and the normal component is then projected out (shortening the history a
-/// little as the contact rolls). Selected for side-by-side runs with LAMMPS.
+/// little as the contact rolls). Selected for side-by-side runs with LAMMPS, with its
+/// Coulomb branch too: a contact whose history is exactly zero when the cap acts gets no
+/// tangential force at all (LAMMPS leaves the history alone during its set-up, so every
+/// contact present then, whose damping exceeds the cap, starts with zero tangential force).
+/// That is LAMMPS' behaviour, not physics: granrust's own law caps the force.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct MindlinProjected;
 
@@ -87,22 +91,78 @@ impl Tangential for MindlinProjected {
         normal_force: f64,
         dt: f64,
     ) -> Vec3 {
-        *shear += vt * dt;
-        *shear -= normal * shear.dot(normal);
-        coulomb_cap(p, shear, vt, poly, meff, normal_force)
+        legacy_force::<false>(p, shear, normal, vt, poly, meff, normal_force, dt)
     }
+}
+
+/// LAMMPS' `fix wall/gran hertz/history` (its granular-model framework, 2023 on): the law of
+/// [`MindlinProjected`], except that a capped contact's history is reset dividing by `kt`
+/// alone where the force used `kt sqrt(Reff delta)`, which leaves the reset spring
+/// `sqrt(Reff delta)` times the one that gives the capped force. Reproduced for
+/// side-by-side runs; it is LAMMPS' behaviour, not physics.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct MindlinWallLegacy;
+
+impl Tangential for MindlinWallLegacy {
+    const ACTIVE: bool = true;
+
+    #[inline(always)]
+    fn force(
+        p: &ContactParams,
+        shear: &mut Vec3,
+        normal: &Vec3,
+        vt: &Vec3,
+        poly: f64,
+        meff: f64,
+        normal_force: f64,
+        dt: f64,
+    ) -> Vec3 {
+        legacy_force::<true>(p, shear, normal, vt, poly, meff, normal_force, dt)
+    }
+}
+
+/// The legacy update of [`MindlinProjected`]; `WALL` selects the reset of
+/// [`MindlinWallLegacy`].
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn legacy_force<const WALL: bool>(
+    p: &ContactParams,
+    shear: &mut Vec3,
+    normal: &Vec3,
+    vt: &Vec3,
+    poly: f64,
+    meff: f64,
+    normal_force: f64,
+    dt: f64,
+) -> Vec3 {
+    *shear += vt * dt;
+    let unset = *shear == Vec3::zeros();
+    *shear -= normal * shear.dot(normal);
+    if unset {
+        // Damping alone: within the cap it acts, beyond it LAMMPS drops the force.
+        let ft = -vt * (meff * p.gamma_t * poly);
+        return if ft.norm_squared() > (p.mu * normal_force).powi(2) { Vec3::zeros() } else { ft };
+    }
+    let reset_scale = if WALL { poly } else { 1.0 };
+    coulomb_cap_scaled(p, shear, vt, poly, meff, normal_force, reset_scale)
 }
 
 /// Spring + damping force, capped at `mu |F_n|` with the spring reset to the capped force.
 #[inline(always)]
 fn coulomb_cap(p: &ContactParams, shear: &mut Vec3, vt: &Vec3, poly: f64, meff: f64, normal_force: f64) -> Vec3 {
+    coulomb_cap_scaled(p, shear, vt, poly, meff, normal_force, 1.0)
+}
+
+/// [`coulomb_cap`] with the reset spring multiplied by `reset_scale` (1 but for LAMMPS' walls).
+#[inline(always)]
+fn coulomb_cap_scaled(p: &ContactParams, shear: &mut Vec3, vt: &Vec3, poly: f64, meff: f64, normal_force: f64, reset_scale: f64) -> Vec3 {
     let damping = vt * (meff * p.gamma_t);
     let mut ft = -(*shear * p.kt + damping) * poly;
     let cap = p.mu * normal_force.abs();
     let ft2 = ft.norm_squared();
     if ft2 > cap * cap {
         ft *= cap / ft2.sqrt();
-        *shear = if p.kt > 0.0 { -(ft / poly + damping) / p.kt } else { Vec3::zeros() };
+        *shear = if p.kt > 0.0 { -(ft / poly + damping) * (reset_scale / p.kt) } else { Vec3::zeros() };
     }
     ft
 }

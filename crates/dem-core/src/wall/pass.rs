@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use super::{Mesh, Shape, Surface, Wall};
 use crate::contact::{
     add_edge, close_contact, hertz_mindlin, shear_time, ContactGeometry, ContactHistory, ContactOutput, Kinematics, MindlinHistory,
-    NoFriction, StepRule, Tangential,
+    MindlinWallLegacy, NoFriction, StepRule, Tangential,
 };
 use crate::state::{Particles, Vec3};
 
@@ -134,11 +134,13 @@ pub fn wall_forces(
             }
         };
         ($s:expr) => {
-            match (friction, reach.is_some()) {
-                (true, true) => dispatch!($s, MindlinHistory, true),
-                (true, false) => dispatch!($s, MindlinHistory, false),
-                (false, true) => dispatch!($s, NoFriction, true),
-                (false, false) => dispatch!($s, NoFriction, false),
+            match (friction, reach.is_some(), rule.legacy_walls) {
+                (true, true, false) => dispatch!($s, MindlinHistory, true),
+                (true, false, false) => dispatch!($s, MindlinHistory, false),
+                (true, true, true) => dispatch!($s, MindlinWallLegacy, true),
+                (true, false, true) => dispatch!($s, MindlinWallLegacy, false),
+                (false, true, _) => dispatch!($s, NoFriction, true),
+                (false, false, _) => dispatch!($s, NoFriction, false),
             }
         };
     }
@@ -187,7 +189,8 @@ fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool, const EDGE: bool
     }
     let vn = if EDGE { (kin.v_i - wall_velocity).dot(&normal) } else { 0.0 };
     let mut out = if touching {
-        let arm_i = r - wall.arm.overlap_factor() * delta;
+        let arm_factor = if rule.legacy_walls { 0.0 } else { wall.arm.overlap_factor() };
+        let arm_i = r - arm_factor * delta;
         let geometry = ContactGeometry { normal, delta, reff: r, meff: mass, arm_i, arm_j: 0.0 };
         let shear_dt = if EDGE { shear_time(delta, vn, rule.dt) } else { rule.dt };
         let vn_free = (free - wall_velocity).dot(&normal);
