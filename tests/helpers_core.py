@@ -11,6 +11,7 @@ import numpy as np
 from scipy.integrate import quad, solve_ivp
 
 from granrust import ContactParams, PlaneWall, System
+from granrust.system import STEEL_POISSON
 
 R = 0.002            # m, thesis steel grain (d = 4 mm)
 RHO = 8000.0         # kg/m^3
@@ -20,17 +21,21 @@ GN_SS = 3.1e4        # (s m)^-1
 KN_SW = 617e5        # Pa, appendix A steel-wall
 GN_SW = 1.2e7        # (s m)^-1
 G = 9.81
+#: (Young's modulus, Poisson ratio) that the default time step infers from KN_SS (eq. 2.5
+#: for one material): passed explicitly, it keeps t_ray of steel when kn is changed.
+STEEL_MATERIAL = (1.5 * KN_SS * (1 - STEEL_POISSON**2), STEEL_POISSON)
 
 
 # ---------------------------------------------------------------------------------------
 # Analytic and ODE references for a normal impact with the LAMMPS Hertz law
 #   meff * delta'' = -sqrt(Reff delta) (kn delta + meff gamma_n delta')
 # ---------------------------------------------------------------------------------------
-def hertz_contact_time(meff: float, reff: float, kn: float, v: float) -> float:
+def hertz_contact_time(meff: float, reff: float, kn: float, v: float, prefactor: float = 2.868) -> float:
     """Undamped Hertz contact time as the issue states it, E* = 3 kn / 4:
-    t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5)."""
+    t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5). The rounded 2.868 is 9e-5 below the exact
+    prefactor (``hertz_constant_exact``), which tight comparisons pass instead."""
     e_star = 0.75 * kn
-    return 2.868 * (meff**2 / (reff * e_star**2 * v)) ** 0.2
+    return prefactor * (meff**2 / (reff * e_star**2 * v)) ** 0.2
 
 
 def hertz_constant_exact() -> float:
@@ -40,7 +45,10 @@ def hertz_constant_exact() -> float:
 
 
 def ode_impact(meff: float, reff: float, kn: float, gamma_n: float, v: float) -> tuple[float, float]:
-    """(restitution e, contact time) of the same force law from scipy's DOP853 at rtol 1e-10.
+    """(restitution e, contact time) of the same force law from scipy's DOP853 at rtol 1e-12:
+    against rtol 1e-13, e within 3e-12 and t_c within 3e-13 relative, a thousand times below
+    the smallest error the tests measure (e of a pair impact at t_ray/50, 2e-9); rtol 1e-10
+    was only 10-20 times below it.
 
     The damping is not clipped (granrust's default, ``clip_attraction=False``): the force
     may turn attractive near the end of the contact, which ends when delta returns to 0.
@@ -59,7 +67,7 @@ def ode_impact(meff: float, reff: float, kn: float, gamma_n: float, v: float) ->
     # Start a hair inside the contact (delta = v * eps) to let the event see a sign change.
     eps = 1e-9 * t_scale
     sol = solve_ivp(rhs, (eps, 10 * t_scale), [v * eps, v], method="DOP853",
-                    rtol=1e-10, atol=1e-16 * v * t_scale, events=leave, dense_output=False)
+                    rtol=1e-12, atol=1e-18 * v * t_scale, events=leave, dense_output=False)
     assert sol.status == 1, "the ODE contact did not end"
     t_end = sol.t_events[0][0]
     v_end = sol.y_events[0][0][1]
@@ -100,13 +108,15 @@ def measure_impact(system: System, overlap, rel_normal_velocity, v0: float, max_
     return rel_normal_velocity(system) / v0, t_out - t_in
 
 
-def pair_impact(v: float, gamma_n: float, dt_fraction: float):
-    """Head-on collision of two steel spheres at relative speed v; returns (e, t_c)."""
+def pair_impact(v: float, gamma_n: float, dt_fraction: float, kn: float = KN_SS):
+    """Head-on collision of two steel spheres at relative speed v; returns (e, t_c).
+    ``kn`` other than steel's stands for a kernel with a wrong stiffness (negative controls);
+    the step stays t_ray of steel times ``dt_fraction``."""
     gap = 0.05 * R
     pos = np.array([[-R - gap / 2, 0.0, 0.0], [R + gap / 2, 0.0, 0.0]])
     vel = np.array([[v / 2, 0.0, 0.0], [-v / 2, 0.0, 0.0]])
-    s = System(pos, R, contacts=ContactParams(kn=KN_SS, gamma_n=gamma_n), velocities=vel,
-               densities=RHO, gravity=(0.0, 0.0, 0.0), dt_fraction=dt_fraction)
+    s = System(pos, R, contacts=ContactParams(kn=kn, gamma_n=gamma_n), velocities=vel,
+               densities=RHO, gravity=(0.0, 0.0, 0.0), dt_fraction=dt_fraction, material=STEEL_MATERIAL)
 
     def overlap(sys):
         x = sys.position

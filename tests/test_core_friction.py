@@ -7,7 +7,11 @@ placed at its static Hertz overlap so that the normal force equals the weight fr
 * on a plane tilted by theta (gravity tilted instead): rolls at 5/7 g sin(theta) when
   tan(theta) < 7 mu/2; slides at g (sin(theta) - mu cos(theta)) with the spin growing at
   5 mu g cos(theta)/(2R) when tan(theta) > 7 mu/2.
-Tolerance 1 %. The slip velocity is that of the contact point, v_x - omega_y R.
+The slip velocity is that of the contact point, v_x - omega_y R. Each tolerance is a small
+factor (2-4) above the error measured at the default step (stated with the assertion): a
+moment of inertia of 0.41 m R^2 instead of 2/5 m R^2 moves the rolling speed and
+acceleration by -0.7 %, the time to rolling by +1.8 % and the sliding spin rate by -2.4 %,
+all many tolerances away.
 An oblique impact, finally, against the same impact at a 80 times smaller time step.
 """
 from __future__ import annotations
@@ -58,17 +62,23 @@ def test_sliding_sphere_turns_to_rolling_at_five_sevenths():
     assert k > 0
     t_roll = t[k - 1] + (t[k] - t[k - 1]) * slip[k - 1] / (slip[k - 1] - slip[k])
     v_roll = np.interp(t_roll, t, v[:, 0])
-    v_late = v[-1, 0]
     print(f"\ndeceleration {decel:.5f} vs mu g {MU * G:.5f} (rel {decel / (MU * G) - 1:+.2e}); "
           f"t_roll {t_roll:.6f} vs {t_roll_ref:.6f} (rel {t_roll / t_roll_ref - 1:+.2e}); "
-          f"v_roll/v0 {v_roll / v0:.5f} vs 5/7 (rel {v_roll / (5 / 7 * v0) - 1:+.2e}); "
-          f"v at 1.6 t_roll {v_late / v0:.5f} v0, |slip| {abs(slip[-1]):.1e} m/s")
-    assert decel == pytest.approx(MU * G, rel=0.01)
-    assert t_roll == pytest.approx(t_roll_ref, rel=0.01)
-    assert v_roll == pytest.approx(5 / 7 * v0, rel=0.01)
-    # Then pure rolling: no more deceleration, no slip.
-    assert v_late == pytest.approx(5 / 7 * v0, rel=0.01)
-    assert abs(slip[-1]) < 0.01 * v0
+          f"v_roll/v0 {v_roll / v0:.5f} vs 5/7 (rel {v_roll / (5 / 7 * v0) - 1:+.2e})")
+    # Measured: deceleration +3.1e-7, t_roll +3.0e-4 (the slip crosses zero between two
+    # steps), v_roll -6.9e-5.
+    assert decel == pytest.approx(MU * G, rel=1e-6)
+    assert t_roll == pytest.approx(t_roll_ref, rel=1e-3)
+    assert v_roll == pytest.approx(5 / 7 * v0, rel=2e-4)
+    # Then pure rolling (1.2-1.6 t_roll): no more deceleration, no slip. The stuck tangential
+    # spring rings (v_x oscillates by 1e-3 v0 rms, the slip by up to 5e-3 v0), so the speed
+    # is averaged over the phase (measured -1.4e-4).
+    rolling = t > 1.2 * t_roll_ref
+    v_rolling = v[rolling, 0].mean()
+    print(f"rolling phase: mean v {v_rolling / v0:.5f} v0 (rel {v_rolling / (5 / 7 * v0) - 1:+.2e}), "
+          f"max |slip| {np.abs(slip[rolling]).max() / v0:.1e} v0")
+    assert v_rolling == pytest.approx(5 / 7 * v0, rel=5e-4)
+    assert np.abs(slip[rolling]).max() < 0.01 * v0
 
 
 def tilted(theta: float) -> tuple[float, float, float]:
@@ -94,9 +104,11 @@ def test_rolling_down_a_tilted_plane(theta_deg):
     print(f"\ntheta={theta_deg}: a {a:.5f} vs 5/7 g sin {a_ref:.5f} (rel {a / a_ref - 1:+.2e}); "
           f"alpha R {alpha * R:.5f} (rel {alpha * R / a_ref - 1:+.2e}); max |slip| {np.abs(slip).max():.2e} m/s "
           f"of v_end {v[-1, 0]:.3e}")
-    assert a == pytest.approx(a_ref, rel=0.01)
-    assert alpha * R == pytest.approx(a_ref, rel=0.01)
-    assert np.abs(slip).max() < 0.01 * v[-1, 0]
+    # Measured (20, 45 degrees): a -1.3e-4, -1.2e-4; alpha R +1.3e-4, +4.0e-4; max |slip|
+    # 0.8 %, 0.8 % of the final speed (the ringing of the stuck spring).
+    assert a == pytest.approx(a_ref, rel=3e-4)
+    assert alpha * R == pytest.approx(a_ref, rel=1e-3)
+    assert np.abs(slip).max() < 0.015 * v[-1, 0]
 
 
 @pytest.mark.parametrize("theta_deg", [65.0, 75.0])
@@ -111,8 +123,10 @@ def test_sliding_down_a_steep_plane(theta_deg):
     alpha_ref = 5 * MU * G * math.cos(theta) / (2 * R)
     print(f"\ntheta={theta_deg}: a {a:.5f} vs g(sin - mu cos) {a_ref:.5f} (rel {a / a_ref - 1:+.2e}); "
           f"spin rate {alpha:.3f} vs {alpha_ref:.3f} rad/s^2 (rel {alpha / alpha_ref - 1:+.2e})")
-    assert a == pytest.approx(a_ref, rel=0.01)
-    assert alpha == pytest.approx(alpha_ref, rel=0.01)
+    # Measured (65, 75 degrees): a +3.1e-6, +8.9e-7 (independent of the inertia); spin
+    # rate -4.2e-4, -3.0e-4.
+    assert a == pytest.approx(a_ref, rel=1e-5)
+    assert alpha == pytest.approx(alpha_ref, rel=1e-3)
     assert (v[-1, 0] - w[-1, 1] * R) > 0.1 * v[-1, 0]  # still sliding
 
 
