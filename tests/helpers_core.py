@@ -149,6 +149,11 @@ def wall_impact(v: float, gamma_n: float, dt_fraction: float, gap: float = 0.05 
     return measure_impact(s, overlap, sep, v)
 
 
+def contacts_per_grain(system: System) -> float:
+    """Touching grain pairs per grain (half the coordination number)."""
+    return system.contact_count() / system.n
+
+
 def fcc_lattice(ncell: tuple[int, int, int], a: float) -> np.ndarray:
     """FCC lattice sites of ncell cubic cells of side a, origin at 0."""
     basis = np.array([[0, 0, 0], [0.5, 0.5, 0], [0.5, 0, 0.5], [0, 0.5, 0.5]])

@@ -1,5 +1,9 @@
-"""Conservation laws (issue 2): momentum of a colliding frictional cloud, energy of a dense
-elastic periodic box. References: the conservation laws themselves."""
+"""Conservation laws (issue 2): momentum of a colliding frictional cloud in free space and
+of a dense frictional packing spun in a frictionless cylinder (sustained contacts), energy
+of a dense elastic periodic box. References: the conservation laws themselves. Each scene
+asserts the regime it stands for, in contacts per grain (touching pairs / N, half the
+coordination number) over the run.
+"""
 from __future__ import annotations
 
 import functools
@@ -7,18 +11,19 @@ import functools
 import numpy as np
 
 from granrust import ContactParams, System
-from granrust.system import STEEL_STEEL
-from helpers_core import KN_SS, R, RHO, fcc_lattice
+from granrust.system import STEEL_STEEL, CylinderWall
+from helpers_core import KN_SS, KN_SW, R, RHO, contacts_per_grain, fcc_lattice
 
 
 # ---------------------------------------------------------------------------------------
-# Momentum of a cloud of frictional spheres
+# Momentum of a colliding cloud of frictional spheres (free space: every component)
 # ---------------------------------------------------------------------------------------
 N_CLOUD = 256
 CLOUD_STEPS = 10_000
 CHUNK = 50
-#: Steel-steel of table A.1 with gamma_n raised 100x (e ~ 0.9), so that the colliding cloud
-#: forms a cluster with many sustained frictional contacts.
+#: Steel-steel of table A.1 with gamma_n raised 100x (e ~ 0.9). The converging cloud meets in
+#: a burst of up to 175 simultaneous frictional contacts (0.7 per grain), then rebounds and
+#: disperses: its contacts are brief collisions (sustained ones: the centrifuge below).
 CLOUD_CONTACT = ContactParams(kn=153e6, kt=190e6, gamma_n=3.1e6, gamma_t=9.3e3, mu=0.5)
 
 
@@ -98,7 +103,9 @@ def tangential_forces(s: System):
 
 
 @functools.lru_cache(maxsize=None)
-def cloud_run(edge_correction: bool = True):
+def cloud_run(edge_correction: bool = True, reconstruct: bool = False):
+    """The cloud's momentum errors every CHUNK steps; with ``reconstruct``, the tangential
+    forces of its first four samples with 50 contacts or more (a least-squares solve each)."""
     s = cloud(edge_correction)
     mass, rad = s.mass, s.radius
     inertia = 0.4 * mass * rad**2
@@ -117,12 +124,17 @@ def cloud_run(edge_correction: bool = True):
         p, lo, ls = (np.array(a) for a in s.momentum())
         history.append((np.linalg.norm(p - p0) / p_scale, np.linalg.norm(lo + ls - l_orb0 - l_spin0) / l_scale))
         contacts.append(s.contact_count())
-        if contacts[-1] >= 50 and len(imbalance) < 4:
+        if reconstruct and contacts[-1] >= 50 and len(imbalance) < 4:
             _, n, delta, ft, resid, deficit = tangential_forces(s)
             # Torque the R_i rule adds to the system: sum over contacts of -delta n x f_t.
             extra = -np.sum(delta[:, None] * np.cross(n, ft), axis=0)
             imbalance.append((np.linalg.norm(extra), resid, deficit, np.abs(ft).max()))
     return s, np.array(history), contacts, imbalance, (p_scale, l_scale), np.linalg.norm(l_orb0 + l_spin0)
+
+
+#: Relative momentum error allowed: round-off (measured: cloud P 1e-16, L 2.3e-14; centrifuge
+#: P_z 2e-15, L_z 2e-15).
+MOMENTUM_TOL = 1e-13
 
 
 def test_cloud_conserves_linear_and_angular_momentum():
@@ -131,16 +143,16 @@ def test_cloud_conserves_linear_and_angular_momentum():
           f"|L0|/L_scale {l0 / l_scale:.2f}; max rel. error of P {hist[:, 0].max():.2e}, "
           f"of L (orbital + spin) {hist[:, 1].max():.2e} over {CLOUD_STEPS} steps")
     assert s.step == CLOUD_STEPS
-    assert max(contacts) > 100, "the cloud must be dense enough for many simultaneous contacts"
+    assert max(contacts) > 100, "the cloud must collide with many simultaneous contacts"
     assert np.any(np.abs(s.omega) > 0)
-    assert hist[:, 0].max() < 1e-12
-    assert hist[:, 1].max() < 1e-12
+    assert hist[:, 0].max() < MOMENTUM_TOL
+    assert hist[:, 1].max() < MOMENTUM_TOL
 
 
 def test_tangential_force_at_radius_would_break_angular_momentum():
     """From the recorded contacts: the R_i rule adds a torque -sum delta n x f_t; its angular
     impulse over a single step already exceeds the 1e-12 tolerance of the test above."""
-    s, _, _, imbalance, (_, l_scale), _ = cloud_run(edge_correction=False)
+    s, _, _, imbalance, (_, l_scale), _ = cloud_run(edge_correction=False, reconstruct=True)
     assert imbalance, "no dense sample to analyse"
     for torque, resid, deficit, ftmax in imbalance:
         per_step = torque * s.resolved_dt / l_scale
@@ -151,32 +163,112 @@ def test_tangential_force_at_radius_would_break_angular_momentum():
 
 
 # ---------------------------------------------------------------------------------------
+# Momentum of a dense frictional packing with sustained contacts: a centrifuge
+# ---------------------------------------------------------------------------------------
+#: Rotation of the centrifuge, rad/s: 420 g at the wall, which keeps the packing pressed
+#: together (overlaps up to 1.5 % of R between grains) with noise in velocity and spin.
+SPIN = 400.0
+CENTRIFUGE_CELLS = 2.3      # cylinder radius in FCC cells
+SPIN_UP_STEPS = 2_000
+CENTRIFUGE_STEPS = 10_000
+
+
+def centrifuge(convention: str = "granrust") -> System:
+    """208 frictional steel grains (table A.1) on the FCC sites (nearest neighbours
+    touching) inside a frictionless vertical cylinder of radius 13 R, periodic along its
+    axis, no gravity, turning at SPIN about the axis with noise (0.1 m/s, 100 rad/s) and an
+    axial drift: the rotation presses them onto the wall into a dense packing whose
+    contacts last. The wall pushes along the radius and the axis is periodic, so nothing
+    exerts an axial force or torque: P_z and L_z (orbital + spin) are conserved exactly."""
+    rng = np.random.default_rng(5)
+    a = 2 * np.sqrt(2) * R
+    rows = int(np.ceil(2 * CENTRIFUGE_CELLS)) + 1
+    sites = fcc_lattice((rows, rows, 4), a) - np.array([rows * a / 2, rows * a / 2, 0.0])
+    radius = CENTRIFUGE_CELLS * a
+    pos = sites[np.hypot(sites[:, 0], sites[:, 1]) <= radius - R]
+    vel = rng.normal(0, 0.1, pos.shape) + np.array([0.0, 0.0, 0.05])
+    vel[:, :2] += SPIN * np.column_stack([-pos[:, 1], pos[:, 0]])
+    wall = CylinderWall(radius=radius, params=ContactParams(kn=KN_SW), tangential=False)
+    return System(pos, R, contacts=STEEL_STEEL, velocities=vel, omegas=rng.normal(0, 100.0, pos.shape),
+                  densities=RHO, walls=[wall], gravity=(0.0, 0.0, 0.0), periodic=(False, False, True),
+                  domain=((-radius - 2 * R, -radius - 2 * R, 0.0), (radius + 2 * R, radius + 2 * R, 4 * a)),
+                  convention=convention)
+
+
+def axial_momenta(s: System) -> tuple[float, float]:
+    p, l_orbital, l_spin = s.momentum()
+    return float(p[2]), float(l_orbital[2] + l_spin[2])
+
+
+@functools.lru_cache(maxsize=None)
+def centrifuge_run(convention: str = "granrust"):
+    """Relative errors of P_z and L_z and the contacts per grain, every CHUNK steps after
+    the spin-up (the packing forms against the wall in the first SPIN_UP_STEPS)."""
+    s = centrifuge(convention)
+    s.run(SPIN_UP_STEPS)
+    m, v, x, w = s.mass, s.velocity, s.unwrapped_position, s.omega
+    p_scale = np.sum(m * np.abs(v[:, 2]))
+    l_scale = np.sum(m * np.abs(x[:, 0] * v[:, 1] - x[:, 1] * v[:, 0]) + 0.4 * m * R**2 * np.abs(w[:, 2]))
+    p0, l0 = axial_momenta(s)
+    errors, contacts = [], []
+    for _ in range(CENTRIFUGE_STEPS // CHUNK):
+        s.run(CHUNK)
+        p, l = axial_momenta(s)
+        errors.append((abs(p - p0) / p_scale, abs(l - l0) / l_scale))
+        contacts.append(contacts_per_grain(s))
+    return s, np.array(errors), np.array(contacts), (p0 / p_scale, l0 / l_scale)
+
+
+def test_centrifuge_with_sustained_frictional_contacts_conserves_axial_momenta():
+    s, errors, contacts, (p0, l0) = centrifuge_run()
+    print(f"\ncentrifuge N={s.n}: contacts per grain min {contacts.min():.2f}, mean {contacts.mean():.2f}; "
+          f"P_z0 / scale {p0:.2f}, L_z0 / scale {l0:.2f}; max rel. error of P_z {errors[:, 0].max():.1e}, "
+          f"of L_z {errors[:, 1].max():.1e} over {CENTRIFUGE_STEPS} steps")
+    # Measured: 2.14-2.3 contacts per grain in every sample (coordination about 4.5).
+    assert contacts.min() > 2.0, "the packing must hold many contacts all along the run"
+    assert np.abs(s.torque).max() > 0
+    assert np.all(errors < MOMENTUM_TOL)
+
+
+def test_centrifuge_breaks_angular_momentum_with_the_lammps_lever_arm():
+    """Negative control: with LAMMPS' legacy rule (tangential force at R instead of
+    R - delta/2) the same run loses L_z conservation by far (measured 1.5e-3), while P_z holds."""
+    _, errors, contacts, _ = centrifuge_run("lammps")
+    print(f"\ncentrifuge, convention lammps: max rel. error of P_z {errors[:, 0].max():.1e}, of L_z {errors[:, 1].max():.1e}")
+    assert contacts.min() > 2.0
+    assert errors[:, 0].max() < MOMENTUM_TOL
+    assert errors[:, 1].max() > 1e6 * MOMENTUM_TOL
+
+
+# ---------------------------------------------------------------------------------------
 # Energy of a dense, elastic, frictionless periodic box
 # ---------------------------------------------------------------------------------------
-ENERGY_STEPS = 100_000
-SAMPLES = 200
+ENERGY_STEPS = 25_000
+#: Many samples: the energy error of sustained contacts is a bounded fluctuation, whose rms
+#: the ratio below compares (within about 3 % at 1000 samples, 10 % at 200).
+SAMPLES = 1000
 #: m/s per component: the speed of grains in the bulk of the thesis' dense vibrated packings
 #: (the plate itself moves at A 2 pi f = Gamma g / (2 pi f) = 0.31 m/s at Gamma = 40, 200 Hz).
-#: The per-collision energy error grows with the impact speed. Measured max drift over 1e5
-#: steps at t_ray/5: 2.1e-4 (0.05 m/s), 4.6e-4 (0.1 m/s), 8.8e-4 (0.3 m/s); without the
-#: edge correction of contacts that begin or end inside a step, 7.6e-4 already at 0.05 m/s
-#: and 1.6e-3 at 0.1 m/s.
 SIGMA_V = 0.1
+#: Nearest-neighbour distance of the lattice, in R: below most radius sums (1.98-2.02 R),
+#: so that seven in eight lattice neighbours overlap (by up to 3 % of R).
+NEAREST = 1.99
 
 
 def dense_box(fraction: float) -> System:
-    """144 grains (FCC sites of 3x3x4 cells), radii 1.9-2.1 mm, volume fraction 0.6,
-    periodic on all axes, Gaussian velocities (SIGMA_V per component, zero mean), kn of
+    """144 grains on FCC sites (3x3x4 cells) at a nearest-neighbour distance of 1.99 R,
+    radii 1.98-2.02 mm: a compressed packing, about 5 contacts per grain (coordination
+    10); periodic on all axes, Gaussian velocities (SIGMA_V per component, zero mean), kn of
     steel, no damping, no friction, no gravity."""
     rng = np.random.default_rng(11)
     nc = (3, 3, 4)
-    radii = R * rng.uniform(0.95, 1.05, 4 * np.prod(nc))
-    a = (np.sum(4 / 3 * np.pi * radii**3) / 0.6 / np.prod(nc)) ** (1 / 3)
+    radii = R * rng.uniform(0.99, 1.01, 4 * np.prod(nc))
+    a = NEAREST * R * np.sqrt(2)
     vel = rng.normal(0, SIGMA_V, (len(radii), 3))
     vel -= vel.mean(axis=0)
     return System(fcc_lattice(nc, a), radii, contacts=ContactParams(kn=KN_SS), velocities=vel, densities=RHO,
                   gravity=(0.0, 0.0, 0.0), domain=((0, 0, 0), tuple(np.array(nc) * a)), periodic=(True,) * 3,
-                  dt_fraction=fraction)
+                  dt_fraction=fraction, max_initial_overlap=0.05)
 
 
 def energy_series(fraction: float, steps: int):
@@ -188,23 +280,26 @@ def energy_series(fraction: float, steps: int):
         kt, kr = s.kinetic_energy()
         en, et = s.elastic_energy()
         e.append(kt + kr + en + et)
-        contacts.append(s.contact_count())
+        contacts.append(contacts_per_grain(s))
     e = np.array(e)
-    return (e - e[0]) / e[0], contacts
+    return (e - e[0]) / e[0], np.array(contacts)
 
 
 def test_energy_drift_of_dense_elastic_box():
-    """dt = t_ray/5 over 1e5 steps: max |E(t) - E(0)|/E(0) < 1e-3. Then dt/2 over the same
-    time (2e5 steps): the error shrinks about fourfold. Because the error is a random walk
-    of per-collision errors, the fourfold test uses the rms energy increment between
-    samples (200 windows), which is a stable statistic; the max drift ratio is printed."""
+    """dt = t_ray/5 over 25000 steps (0.34 s): max |E(t) - E(0)|/E(0) < 2.5e-3 (measured
+    1.1e-3). Then dt/2 over the same time: the error shrinks fourfold (second order). With
+    contacts that last, the error is mostly the bounded fluctuation of velocity Verlet on
+    the stiff contacts (plus the random walk of the contacts that open and close): the
+    fourfold test compares the rms energy increment between samples, a stable statistic
+    (measured 3.9; a first-order error would give 2)."""
     d1, c1 = energy_series(0.2, ENERGY_STEPS)
     d2, c2 = energy_series(0.1, 2 * ENERGY_STEPS)
     inc1, inc2 = np.sqrt(np.mean(np.diff(d1) ** 2)), np.sqrt(np.mean(np.diff(d2) ** 2))
-    print(f"\nbox N=144 phi=0.6: contacts per sample mean {np.mean(c1):.1f}; "
+    print(f"\nbox N=144: contacts per grain min {min(c1.min(), c2.min()):.2f}, mean {c1.mean():.2f}; "
           f"dt=t_ray/5: max drift {np.abs(d1).max():.2e}, final {d1[-1]:+.2e}; "
           f"dt=t_ray/10: max drift {np.abs(d2).max():.2e}, final {d2[-1]:+.2e}; "
           f"ratio of max {np.abs(d1).max() / np.abs(d2).max():.2f}, of rms increments {inc1 / inc2:.2f}")
-    assert min(c1[1:]) > 0 and np.mean(c1) > 10, "contacts must be sustained"
-    assert 3.0 < inc1 / inc2 < 6.0
-    assert np.abs(d1).max() < 1e-3
+    # Measured: 4.8-5.1 contacts per grain in every sample of both runs.
+    assert min(c1.min(), c2.min()) > 4.5, "the box must stay dense all along the run"
+    assert 3.3 < inc1 / inc2 < 4.8
+    assert np.abs(d1).max() < 2.5e-3

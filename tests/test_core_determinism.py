@@ -1,7 +1,11 @@
 """Determinism and history bookkeeping (issue 2).
 
-* 1 and 2 threads, and one run against the same run split in two, give bitwise equal states
-  (N = 2600 so that the rayon passes really split: their minimum chunk is 512-1024 items);
+* 1, 2, 3, 4 and 7 threads, and one run against the same run split in two, give bitwise
+  equal states. N = 2600 grains and about 4800 listed pairs, so that every parallel pass
+  really splits, and unevenly: the particle passes in pieces of at least 1024 grains
+  (integrate.rs, wall/pass.rs MIN_LEN; 2600 is not a multiple), the pair pass in fixed
+  chunks of 2048 pairs (contact/pairs.rs CHUNK), three here, the last one partial, shared
+  among 2, 4 or 7 threads unevenly;
 * tangential history survives neighbour rebuilds and re-sorting: a frictional packing under
   slow shear gives the same forces and trajectories over 200 steps, within 1e-10 relative,
   with ``rebuild="always"`` (rebuilt and re-sorted every step) and ``rebuild="auto"``;
@@ -29,12 +33,13 @@ def assert_bitwise(a: dict, b: dict):
 
 
 def heap(threads: int = 0) -> System:
-    """2600 frictional grains on a jittered lattice over a vibrated floor, under gravity."""
+    """2600 frictional grains on a jittered cubic lattice (spacing 2.05 R, so that most
+    lattice neighbours are within the list's reach) over a vibrated floor, under gravity."""
     rng = np.random.default_rng(3)
     n_side = (13, 10, 20)
-    spacing = 2.3 * R
+    spacing = 2.05 * R
     grid = np.stack(np.meshgrid(*[np.arange(k) for k in n_side], indexing="ij"), -1).reshape(-1, 3)
-    pos = (grid + 0.5) * spacing + rng.uniform(-0.1, 0.1, grid.shape) * R
+    pos = (grid + 0.5) * spacing + rng.uniform(-0.02, 0.02, grid.shape) * R
     vel = rng.normal(0, 0.3, pos.shape)
     lx, ly = n_side[0] * spacing, n_side[1] * spacing
     floor = PlaneWall(point=(0, 0, 0), normal=(0, 0, 1), params=STEEL_WALL,
@@ -44,30 +49,46 @@ def heap(threads: int = 0) -> System:
                   periodic=(True, True, False), threads=threads)
 
 
+THREADS = (1, 2, 3, 4, 7)
+HEAP_STEPS = 300
+PAIR_CHUNK = 2048       # contact/pairs.rs CHUNK
+PARTICLE_MIN_LEN = 1024  # integrate.rs MIN_LEN
+
+
 @pytest.fixture(scope="module")
-def heap_runs():
-    one = heap(threads=1)
-    one.run(300)
-    two = heap(threads=2)
-    two.run(300)
+def heap_runs() -> dict:
+    runs = {}
+    for threads in THREADS:
+        runs[threads] = heap(threads=threads)
+        runs[threads].run(HEAP_STEPS)
     split = heap(threads=2)
     split.run(120)
-    split.run(180)
-    return one, two, split
+    split.run(HEAP_STEPS - 120)
+    runs["split"] = split
+    return runs
 
 
-def test_thread_count_does_not_change_results(heap_runs):
-    one, two, _ = heap_runs
-    print(f"\nheap N={one.n}: contacts {one.contact_count()}, neighbour builds {one.neighbour_builds}")
+def test_the_heap_splits_every_parallel_pass_unevenly(heap_runs):
+    one = heap_runs[1]
+    pairs = len(one.snapshot()["pairs"])
+    print(f"\nheap N={one.n}: listed pairs {pairs} ({pairs / PAIR_CHUNK:.2f} chunks), contacts "
+          f"{one.contact_count()}, neighbour builds {one.neighbour_builds}")
+    assert one.n > 2 * PARTICLE_MIN_LEN and one.n % PARTICLE_MIN_LEN != 0
+    assert pairs > 2 * PAIR_CHUNK and pairs % PAIR_CHUNK != 0
     assert one.contact_count() > 100 and one.neighbour_builds > 1
     assert np.any(one.torque != 0)
-    assert_bitwise(state(one), state(two))
+
+
+@pytest.mark.parametrize("threads", THREADS[1:])
+def test_thread_count_does_not_change_results(heap_runs, threads):
+    assert heap_runs[threads].step == HEAP_STEPS
+    assert_bitwise(state(heap_runs[1]), state(heap_runs[threads]))
 
 
 def test_split_run_equals_single_run(heap_runs):
-    _, two, split = heap_runs
-    assert split.step == two.step == 300
-    assert_bitwise(state(two), state(split))
+    split = heap_runs["split"]
+    assert split.step == HEAP_STEPS
+    assert_bitwise(state(heap_runs[2]), state(split))
 
 
 def sheared_packing(rebuild: str) -> System:

@@ -95,13 +95,9 @@ def test_time_step_above_stability_bound_states_both_numbers():
     got_dt, got_bound = map(float, re.search(r"dt = (\S+) s is above the stability bound (\S+) s", str(info.value)).groups())
     assert got_dt == pytest.approx(dt, rel=1e-6)
     assert got_bound == pytest.approx(bound, rel=1e-6)
-    # The bound is that of a stable explicit step: well above the default 0.2 t_ray and
-    # below the Verlet limit 2/omega of the undamped Hertz contact linearised at delta = R.
-    s = two()
-    meff, reff = s.mass[0] / 2, R / 2
-    omega_deep = np.sqrt(1.5 * 153e6 * np.sqrt(reff * R) / meff)
-    assert s.resolved_dt < bound
-    assert bound > 2 / omega_deep
+    # The default step (0.2 t_ray) is accepted; the bound itself is checked against the
+    # measured onset of instability, from both sides, in test_core_stability.py.
+    assert two().resolved_dt < bound
 
 
 def test_stiffer_wall_lowers_the_bound():

@@ -4,19 +4,10 @@
 
 use std::collections::BTreeSet;
 
+mod common;
+
+use common::Rng;
 use dem_core::{Convention, ContactParams, Domain, Drive, PairTable, RebuildPolicy, System, SystemConfig, Tracking, Vec3};
-
-/// Tiny deterministic generator (xorshift), uniform in [0, 1).
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 const R_MAX: f64 = 0.002;
 

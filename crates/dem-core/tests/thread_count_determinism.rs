@@ -1,0 +1,34 @@
+//! Results are bitwise identical for any thread count (README): a vibrated frictional heap
+//! run with 1, 2, 3, 4 and 7 threads. The heap is sized so that every parallel pass splits
+//! unevenly: 2600 grains (not a multiple of the particle passes' minimum piece, 1024), and
+//! more than two pair chunks of 2048 (contact/pairs.rs), the last one partial.
+
+mod common;
+
+use common::{assert_bitwise, heap};
+use dem_core::System;
+
+const PAIR_CHUNK: usize = 2048;
+const PARTICLE_MIN_LEN: usize = 1024;
+
+fn run(threads: usize) -> System {
+    let mut s = System::new(heap(13, 10, 20, threads)).unwrap();
+    s.run(300).unwrap();
+    s
+}
+
+#[test]
+fn any_thread_count_gives_the_same_bits() {
+    let one = run(1);
+    let reference = one.snapshot();
+    assert!(!one.len().is_multiple_of(PARTICLE_MIN_LEN) && one.len() > 2 * PARTICLE_MIN_LEN);
+    let pairs = reference.pairs.len();
+    assert!(pairs > 2 * PAIR_CHUNK && !pairs.is_multiple_of(PAIR_CHUNK), "{pairs} listed pairs");
+    assert!(one.contact_count() > 100 && one.neighbour_builds() > 1);
+    assert!(reference.torque.iter().any(|t| t.norm() > 0.0), "friction must act");
+    for threads in [2, 3, 4, 7] {
+        let other = run(threads);
+        assert_eq!(other.threads(), threads);
+        assert_bitwise(&reference, &other.snapshot(), &format!("{threads} threads against 1"));
+    }
+}
