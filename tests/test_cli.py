@@ -80,32 +80,53 @@ def test_bad_scene_exits_2_naming_the_key(tmp_path, capsys):
 
 
 def test_ctrl_c_writes_a_checkpoint_exits_130_and_resume_matches(tmp_path, scene):
+    """`granrust run` stopped by Ctrl-C, then `granrust resume` stopped by Ctrl-C again
+    further on: every sample and the final state equal those of an uninterrupted run of
+    the same scene to the same step, bitwise."""
+    from granrust import driver
+
     long_scene = tmp_path / "long.toml"
     long_scene.write_text(SCENE.replace("duration = 0.02", "duration = 10.0"))
     out = str(tmp_path / "run.h5")
-    proc = subprocess.Popen([sys.executable, "-m", "granrust.cli", "run", str(long_scene), "--out", out, "--quiet"],
-                            stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 30
-    while not os.path.exists(out) and time.monotonic() < deadline:
-        time.sleep(0.01)
-    time.sleep(0.3)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=30)
-    assert proc.returncode == 130, err
-    assert "checkpoint written" in err
-    ck = runfile.read_checkpoint(runfile.checkpoint_path(out))
-    assert ck.status == "interrupted" and 0 < ck.step < 1_000_000
+
+    def ctrl_c(verb: list[str], past_step: int) -> runfile.Checkpoint:
+        """Run `granrust <verb>` with a checkpoint every 500 steps, press Ctrl-C once a
+        checkpoint past ``past_step`` is on disk; the checkpoint it leaves."""
+        proc = subprocess.Popen([sys.executable, "-m", "granrust.cli", *verb, "--quiet", "--checkpoint-every", "500steps"],
+                                stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            ck = runfile.read_checkpoint(runfile.checkpoint_path(out)) if os.path.exists(out) else None
+            if ck is not None and ck.step > past_step:
+                break
+            time.sleep(0.01)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=30)
+        assert proc.returncode == 130, err
+        assert "checkpoint written" in err
+        ck = runfile.read_checkpoint(runfile.checkpoint_path(out))
+        assert ck.status == "interrupted" and past_step < ck.step < 1_000_000
+        return ck
+
+    first = ctrl_c(["run", str(long_scene), "--out", out], 0)
     run = runfile.open_run(out)
-    assert run.lengths["kinetic_energy"] == ck.step // 10 + 1  # every sample up to the stop is in the file
-    # the interrupted run continued to the end equals the uninterrupted run, bitwise
-    short = tmp_path / "short.toml"
-    n = ck.step + 1000
-    short.write_text(SCENE.replace("duration = 0.02", f"duration = {n * 1e-5!r}"))
+    assert run.lengths["kinetic_energy"] == first.step // 10 + 1  # every sample up to the stop is in the file
+    second = ctrl_c(["resume", out], first.step)
+    # the uninterrupted run of the same scene to the same step
     ref = str(tmp_path / "ref.h5")
-    assert cli.main(["run", str(short), "--out", ref, "--quiet"]) == 0
-    a = runfile.open_run(out)["kinetic_energy"]
-    b = runfile.open_run(ref)["kinetic_energy"]
-    assert np.array_equal(a["translational"], b["translational"][: len(a["time"])])
+    assert driver.execute(str(long_scene), ref, quiet=True, stop_step=second.step).status == "interrupted"
+    a, b = runfile.open_run(out), runfile.open_run(ref)
+    assert a.lengths == b.lengths and a.lengths["kinetic_energy"] == second.step // 10 + 1
+    for name in b.observables:
+        for field, values in b[name].items():
+            assert np.array_equal(a[name][field], values), (name, field)
+    for field, values in b.frames.items():
+        assert np.array_equal(a.frames[field], values), ("frames", field)
+    reference = runfile.read_checkpoint(runfile.checkpoint_path(ref))
+    assert reference.step == second.step
+    assert second.state.keys() == reference.state.keys()
+    for key, values in reference.state.items():
+        assert np.array_equal(np.asarray(second.state[key]), np.asarray(values)), key
 
 
 def test_analyze_and_demo(tmp_path, capsys):

@@ -187,7 +187,8 @@ def test_a_diverging_run_stops_with_step_and_grain_and_its_checkpoint_is_usable(
     assert 0 < step < 1000 and 0 <= grain < 50
     first = runfile.open_run(out)
     ke = first["kinetic_energy"]
-    assert len(ke["time"]) == (step - 1) // 10 + 1  # samples up to the last good step and np.all(np.isfinite(ke["translational"]))
+    assert len(ke["time"]) == (step - 1) // 10 + 1  # samples up to the last good step
+    assert all(np.all(np.isfinite(values)) for values in ke.values())  # and none from the fault
     ck = runfile.read_checkpoint(runfile.checkpoint_path(out))
     assert ck.status == "running" and ck.step == (step - 1) // 50 * 50
     # The checkpoint before the fault continues the same trajectory: the same fault, same grain.
