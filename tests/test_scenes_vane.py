@@ -1,7 +1,9 @@
 """The vane of sec. 2.2.1 in the container (issue 3).
 
-- In the empty, vibrating container it stays at rest (it is fixed in the lab frame and
-  touches nothing).
+- In the vibrated packing with frictionless container walls, grains strike it and it
+  turns back and forth; the axial angular momentum of grains + vane stays constant (the
+  axle, gravity, the drive and frictionless walls exert no torque about the axis), so
+  the vane's I omega is exactly what the grains lost.
 - Its inertia, measured dynamically from the spin-up under a constant torque
   (omega = T t / I), equals the geometric value 351.9 g mm^2 and the real vane's 353 g mm^2
   within 0.5 %.
@@ -11,6 +13,7 @@
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -22,14 +25,33 @@ R = 2e-3
 GEOMETRY = VaneGeometry()
 
 
-def test_vane_in_empty_vibrating_container_stays_at_rest():
-    scene = vibrated_cylinder(0, gamma=39.8, freq=200.0, vane="free")
-    s = scene.system
-    for _ in range(10):
-        s.run(200)
-        v = s.observe("vane")
-        assert v["theta"] == 0.0 and v["omega"] == 0.0
-    assert scene.resolved["vane"]["centre"][2] == pytest.approx(GEOMETRY.centre_height(scene.resolved["container"]["slope_rad"], 5e-3))
+def test_vane_struck_by_the_vibrated_grains_takes_the_angular_momentum_they_lose(vane_packing):
+    scene, p, v, w = vane_packing
+    angle = scene.bodies[0].angle
+    vibrated = vibrated_cylinder(2600, gamma=39.8, freq=200.0, vane="free", seed=2, positions=p, velocities=v,
+                                 omegas=w, vane_angle=angle, tangential_walls=False)
+    s, vane = vibrated.system, vibrated.bodies[0]
+    assert vibrated.resolved["vane"]["centre"][2] == pytest.approx(
+        GEOMETRY.centre_height(vibrated.resolved["container"]["slope_rad"], 5e-3))
+    grains, spin, touching = [], [], []
+    for _ in range(100):
+        s.run(20)
+        state = s.observe("vane")
+        grains.append(grain_axial_momentum(s))
+        spin.append(GEOMETRY.inertia * state["omega"])
+        spheres = dataclasses.replace(vane, angle=angle + state["theta"]).sphere_positions()
+        gaps = np.linalg.norm(s.position[:, None] - spheres[None], axis=-1) - (s.radius[:, None] + vane.sphere_radius)
+        touching.append(int(np.sum(gaps.min(axis=1) < 0)))
+    grains, spin = np.array(grains), np.array(spin)
+    total = grains + spin
+    drift = np.max(np.abs(total - total[0])) / spin.std()
+    print(f"\ngrains touching the vane per sample: mean {np.mean(touching):.1f}, max {max(touching)}; vane omega "
+          f"{spin.min() / GEOMETRY.inertia:+.2f}..{spin.max() / GEOMETRY.inertia:+.2f} rad/s; drift of grains + vane "
+          f"{drift:.1e} of the vane's fluctuation")
+    # Measured: 6 grains touching on average, omega within +-5 rad/s, drift 3e-13.
+    assert np.mean(touching) > 2 and max(touching) > 5      # the grains do strike it
+    assert spin.std() > 0.1 * grains.std()                    # and it takes a real share of L_z
+    assert drift < 1e-11
 
 
 def test_vane_inertia_from_its_spin_up_under_a_constant_torque():
@@ -50,10 +72,14 @@ def test_vane_inertia_from_its_spin_up_under_a_constant_torque():
     assert body.inertia == pytest.approx(GEOMETRY.inertia, rel=1e-12)
 
 
-def axial_momentum(s, inertia: float) -> float:
+def grain_axial_momentum(s) -> float:
+    """Orbital + spin angular momentum of the grains about the container's axis."""
     p, v, w, m, r = s.position, s.velocity, s.omega, s.mass, s.radius
-    grain = float(np.sum(m * (p[:, 0] * v[:, 1] - p[:, 1] * v[:, 0]) + 0.4 * m * r**2 * w[:, 2]))
-    return grain + inertia * s.observe("vane")["omega"]
+    return float(np.sum(m * (p[:, 0] * v[:, 1] - p[:, 1] * v[:, 0]) + 0.4 * m * r**2 * w[:, 2]))
+
+
+def axial_momentum(s, inertia: float) -> float:
+    return grain_axial_momentum(s) + inertia * s.observe("vane")["omega"]
 
 
 @pytest.mark.parametrize("side", [+1.0, -1.0])
