@@ -105,7 +105,11 @@ def _assert_valid_png(path: Path) -> None:
     # non-uniform pixels: something was drawn; and more than axes alone (several distinct colours)
     flat = img[..., :3].reshape(-1, 3)
     assert np.ptp(flat, axis=0).max() > 0.5, f"{path.name} is blank"
-    assert len(np.unique(np.round(flat, 2), axis=0)) > 10, f"{path.name} has hardly any content"
+    # distinct colours at two decimals, each packed into one integer (np.unique over rows
+    # sorts them lexically and took most of this test's time)
+    levels = np.round(flat * 100).astype(np.int64)
+    colours = (levels[:, 0] * 101 + levels[:, 1]) * 101 + levels[:, 2]
+    assert len(np.unique(colours)) > 10, f"{path.name} has hardly any content"
 
 
 def test_analyze_file_writes_the_standard_figures_and_summary(tmp_path: Path) -> None:

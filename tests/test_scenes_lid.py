@@ -12,8 +12,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from test_scenes_common import poured_cylinder
-
 from granrust.scenes import LID_MASS, TABLE_A1, periodic_box, vibrated_cylinder
 from granrust.system import STANDARD_GRAVITY as G
 
@@ -56,13 +54,13 @@ def mean_forces(scene, walls: tuple[int, ...], steps: int = 2000, every: int = 1
 
 
 @pytest.mark.parametrize("tangential", [True, False])
-def test_frictional_cylinder_walls_screen_the_bottom(tangential):
+def test_frictional_cylinder_walls_screen_the_bottom(thesis_pour, tangential):
     """Janssen screening needs friction mobilised by the grains sliding down along the wall.
     In this short, wide column (about 20 mm above the funnel's rim in a 90 mm cylinder) a
     218 g lid mobilises it only marginally: the wall's share is a few 1e-3 of the weight, of
     either sign, set by the lid's last rebound after it was put down (measured). A lid
     loaded to twice that mass (436 g) compacts the column enough to load the wall clearly."""
-    p, v, w, _, _ = poured_cylinder(2600, 11)
+    p, v, w, _, _ = thesis_pour
     lid_mass = 2 * LID_MASS
     scene = vibrated_cylinder(2600, drive="static", lid=lid_mass, seed=11, tangential_walls=tangential,
                               params=TABLE_A1, positions=p, velocities=v, omegas=w,

@@ -14,8 +14,6 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from test_scenes_common import poured_cylinder
-
 from granrust.scenes import ConeCylinder, vibrated_cylinder
 from granrust.scenes.pouring import KE_THRESHOLD_MGD, BoxColumn, FunnelColumn, random_insertion
 
@@ -54,13 +52,8 @@ def bulk_packing_fraction(positions: np.ndarray, radii: np.ndarray, c: ConeCylin
     return float(covered.mean()), len(q)
 
 
-@pytest.fixture(scope="module")
-def poured():
-    return poured_cylinder(2600, 11)
-
-
-def test_2600_grains_end_inside_the_container(poured):
-    p, _, _, r, info = poured
+def test_2600_grains_end_inside_the_container(thesis_pour):
+    p, _, _, r, info = thesis_pour
     c = ConeCylinder()
     # overlap with a wall at most the contact's static compression (well below 1 % of R)
     assert np.all(c.inside(p, r, tolerance=0.01 * 2e-3))
@@ -70,8 +63,8 @@ def test_2600_grains_end_inside_the_container(poured):
     assert info["ke_threshold"] == pytest.approx(KE_THRESHOLD_MGD * m * 9.81 * D, rel=1e-12)
 
 
-def test_2600_grains_bulk_packing_fraction(poured):
-    p, _, _, r, _ = poured
+def test_2600_grains_bulk_packing_fraction(thesis_pour):
+    p, _, _, r, _ = thesis_pour
     c = ConeCylinder()
     phi, n = bulk_packing_fraction(p, r, c, margin=2 * D)
     assert n > 20_000  # the bulk region is large enough to measure
