@@ -129,8 +129,8 @@ def test_stability_bound_is_the_measured_onset_from_both_sides(zeta, convention,
     assert max(ratios) < slack                                      # and not needlessly small
 
 
-@pytest.mark.parametrize("zeta, convention, slack", CASES)
-def test_a_step_just_above_the_onset_blows_up_and_just_below_does_not(zeta, convention, slack):
+@pytest.mark.parametrize("zeta, convention", [case[:2] for case in CASES])
+def test_a_step_just_above_the_onset_blows_up_and_just_below_does_not(zeta, convention):
     depth = DEPTHS[0]
     at_depth = onsets_at_stated_overlap(zeta, convention)[0] * (STATED_DEPTH / depth) ** 0.25
     below = amplitude(at_depth * (1 - 1e-3), depth, zeta, convention)

@@ -69,7 +69,7 @@ pub fn grains(position: Vec<Vec3>, velocity: Vec<Vec3>, omega: Vec<Vec3>, radius
     }
 }
 
-/// The heap of the Python determinism test: `nx x ny x nz` frictional steel grains
+/// A heap like that of tests/test_core_determinism.py: `nx x ny x nz` frictional steel grains
 /// (radii 0.9-1 R) on a jittered cubic lattice of spacing 2.05 R with random velocities
 /// (0.3 m/s), under gravity, over a floor vibrated at Gamma = 30, 200 Hz, periodic in x and y.
 pub fn heap(nx: usize, ny: usize, nz: usize, threads: usize) -> SystemConfig {
