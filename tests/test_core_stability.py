@@ -22,11 +22,12 @@ checks the scaling on the measurements themselves.
 
 Measured (onset at 0.1 R over the bound): undamped 1 - 3e-6 (the bound is exactly Verlet's
 2/omega); damping ratio 0.1 with LAMMPS' explicit half-step damping 1 + 1.2e-4 (the bound's
-formula 2 (sqrt(1 + z^2) - z)/omega is derived for it); with granrust's implicit damping
-1.10 (the implicit scheme is more stable than the explicit formula). The test asserts the
-bound is safe (below the onset, up to the bisection's 1e-4) and at most 1e-3 (undamped,
-explicit) or 15 % (implicit) below it; it stays valid if the bound is re-derived for the
-implicit scheme, and fails if the bound exceeds what the scheme tolerates.
+formula 2 (sqrt(1 + z^2) - z)/omega is derived for it); with granrust's damping on the
+end-of-step velocity 1 + 1.2e-4 too (a lone contact is then stable up to the undamped
+limit 2/omega, which is its bound). The test asserts the bound is safe (below the onset, up
+to the bisection's 1e-4) and at most 1e-3 below it, and fails if the bound exceeds what the
+scheme tolerates. The dense-pack limit of the end-of-step damping (many contacts solved one
+by one) is checked in tests/test_accuracy_stability.py.
 """
 from __future__ import annotations
 
@@ -113,7 +114,7 @@ def onsets_at_stated_overlap(zeta: float, convention: str) -> tuple[float, ...]:
 CASES = [  # (damping ratio at 0.1 R, convention, largest onset / bound allowed)
     (0.0, "granrust", 1 + 1e-3),
     (0.1, "lammps", 1 + 1e-3),
-    (0.1, "granrust", 1.15),
+    (0.1, "granrust", 1 + 1e-3),
 ]
 
 

@@ -98,7 +98,9 @@ fn damped_bound_is_the_onset_of_explicit_half_step_damping() {
     check(0.1, Convention::LammpsLegacy, 1.0 + 1e-3);
 }
 
+/// The default rules' damping acts on the end-of-step velocity, solved with the contact:
+/// a lone contact is then stable up to Verlet's undamped limit, whatever its damping.
 #[test]
-fn damped_bound_is_safe_for_implicit_damping() {
-    check(0.1, Convention::Granrust, 1.15);
+fn damped_bound_is_the_verlet_limit_for_end_of_step_damping() {
+    check(0.1, Convention::Granrust, 1.0 + 1e-3);
 }

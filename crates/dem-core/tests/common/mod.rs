@@ -2,6 +2,7 @@
 
 #![allow(dead_code)] // each test binary uses its own part of this module
 
+use dem_core::contact::ContactHistory;
 use dem_core::{
     Convention, ContactParams, Domain, Drive, LeverArm, PairTable, Plane, RebuildPolicy, Shape, Snapshot, SystemConfig,
     Tracking, Vec3, Wall,
@@ -108,9 +109,11 @@ pub fn heap(nx: usize, ny: usize, nz: usize, threads: usize) -> SystemConfig {
 /// Bit patterns of every float of a snapshot, so that equality is bitwise (0.0 and -0.0
 /// differ, as two NaNs with the same payload do not).
 fn bits(s: &Snapshot) -> Vec<u64> {
-    let vectors = [&s.position, &s.velocity, &s.omega, &s.force, &s.torque, &s.reference, &s.shear];
+    let vectors = [&s.position, &s.velocity, &s.omega, &s.force, &s.torque, &s.damping, &s.reference];
     let mut out: Vec<u64> = vectors.iter().flat_map(|v| v.iter().flat_map(|x| x.iter().map(|c| c.to_bits()))).collect();
-    out.extend(s.wall_shear.iter().flatten().flat_map(|x| x.iter().map(|c| c.to_bits())));
+    let history = |h: &ContactHistory| h.shear.iter().copied().chain([h.normal_force, h.damping]).map(f64::to_bits).collect::<Vec<_>>();
+    out.extend(s.history.iter().flat_map(history));
+    out.extend(s.wall_history.iter().flatten().flat_map(history));
     out.extend(s.clumps.iter().flatten().map(|c| c.to_bits()));
     out.extend(s.lid.iter().flatten().map(|c| c.to_bits()));
     out
