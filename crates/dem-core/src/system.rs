@@ -511,7 +511,8 @@ impl System {
         for gaps in &mut self.wall_gaps {
             gaps.invalidate();
         }
-        list.restore(parts, &memory);
+        // A grain drifts far less than half a skin in one step.
+        list.restore(parts, &memory, 0.5 * *skin);
         self.list = list;
         self.reference = self.parts.position.clone();
         self.slot = self.parts.slot_of_tag().into_iter().map(|i| i as u32).collect();

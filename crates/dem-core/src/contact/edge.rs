@@ -40,23 +40,36 @@ use crate::state::Vec3;
 /// (its work is counted with the rest of the normal force by `close_contact`).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn add_edge(out: &mut ContactOutput, p: &ContactParams, reff: f64, meff: f64, normal: &Vec3, delta: f64, vn: f64, dt: f64) {
-    let correction = edge_force(p, reff, meff, delta, vn, dt);
+pub fn add_edge(out: &mut ContactOutput, p: &ContactParams, reff: f64, meff: f64, normal: &Vec3, edge: Edge) {
+    let correction = edge_force(p, reff, meff, edge);
     out.force += normal * correction;
     out.normal += correction;
 }
 
+/// A contact seen at a grid point: signed overlap `delta` (negative: apart), normal
+/// velocity `vn = (v_i - v_j) . n` (negative: approaching), whether it was touching at the
+/// last grid point, and the time step.
+#[derive(Debug, Clone, Copy)]
+pub struct Edge {
+    pub delta: f64,
+    pub vn: f64,
+    pub touched: bool,
+    pub dt: f64,
+}
+
 /// Where the contact's edge lies on the step grid: `(sigma, damping sign)` with `sigma`
-/// in (0, 1] the distance in steps from the onset to this grid point (entry, `delta > 0`)
-/// or from the last grid point in contact to the release (exit, `delta <= 0`), and the
-/// sign of the damping force near the edge; `None` inside or away from a contact.
+/// in (0, 1] the distance in steps from the onset to this grid point (entry: touching
+/// now, not at the last grid point) or from the last grid point in contact to the release
+/// (exit: touching then, not now), and the sign of the damping force near the edge; `None`
+/// inside or away from a contact. A contact that lasts, however light, has no edge: only
+/// its history tells it from one that just began with an overlap below `|vn| dt`.
 #[inline(always)]
-fn edge_phase(delta: f64, vn: f64, dt: f64) -> Option<(f64, f64)> {
-    let travel = vn.abs() * dt;
-    if vn < 0.0 && delta > 0.0 && delta <= travel {
-        Some((delta / travel, 1.0))
-    } else if vn > 0.0 && delta <= 0.0 && delta > -travel {
-        Some((1.0 + delta / travel, -1.0))
+fn edge_phase(e: Edge) -> Option<(f64, f64)> {
+    let travel = e.vn.abs() * e.dt;
+    if !e.touched && e.vn < 0.0 && e.delta > 0.0 && e.delta <= travel {
+        Some((e.delta / travel, 1.0))
+    } else if e.touched && e.vn > 0.0 && e.delta <= 0.0 && e.delta > -travel {
+        Some((1.0 + e.delta / travel, -1.0))
     } else {
         None
     }
@@ -67,24 +80,24 @@ fn edge_phase(delta: f64, vn: f64, dt: f64) -> Option<(f64, f64)> {
 /// step would stretch it by `(1 - sigma) v_t dt` for the rest of the contact, a first-order
 /// error in the tangential impulse).
 #[inline(always)]
-pub fn shear_time(delta: f64, vn: f64, dt: f64) -> f64 {
-    match edge_phase(delta, vn, dt) {
-        Some((sigma, _)) if delta > 0.0 => sigma * dt,
-        _ => dt,
+pub fn shear_time(edge: Edge) -> f64 {
+    match edge_phase(edge) {
+        Some((sigma, _)) if edge.delta > 0.0 => sigma * edge.dt,
+        _ => edge.dt,
     }
 }
 
 /// Normal-force correction for a contact at this grid point (0 if it neither began nor
-/// ended during the last step). `delta` is the signed overlap (negative: apart), `vn` the
-/// normal velocity `(v_i - v_j) . n` (negative: approaching), `dt` the time step.
+/// ended during the last step).
 ///
 /// With `clip_attraction` the force vanishes before the contact opens (the damping
 /// outweighs the spring near the release), so the release is smooth and left alone.
 #[inline]
-pub fn edge_force(p: &ContactParams, reff: f64, meff: f64, delta: f64, vn: f64, dt: f64) -> f64 {
-    let Some((sigma, damping)) = edge_phase(delta, vn, dt) else {
+pub fn edge_force(p: &ContactParams, reff: f64, meff: f64, edge: Edge) -> f64 {
+    let Some((sigma, damping)) = edge_phase(edge) else {
         return 0.0;
     };
+    let (vn, dt) = (edge.vn, edge.dt);
     if damping < 0.0 && p.clip_attraction {
         return 0.0;
     }
@@ -188,11 +201,14 @@ mod tests {
     fn no_correction_inside_or_away_from_a_contact() {
         let p = ContactParams { kn: 6.17e7, kt: 0.0, gamma_n: 1.2e7, gamma_t: 0.0, mu: 0.0, clip_attraction: false };
         let (dt, vn) = (1e-6, -1.0);
-        assert_eq!(edge_force(&p, 2e-3, 2.7e-4, 1.5e-6, vn, dt), 0.0); // in contact for > 1 step
-        assert_eq!(edge_force(&p, 2e-3, 2.7e-4, -1e-7, vn, dt), 0.0); // approaching, apart
-        assert_ne!(edge_force(&p, 2e-3, 2.7e-4, 0.5e-6, vn, dt), 0.0); // entered this step
-        assert_ne!(edge_force(&p, 2e-3, 2.7e-4, -0.5e-6, -vn, dt), 0.0); // left this step
+        let at = |delta: f64, vn: f64, touched: bool| Edge { delta, vn, touched, dt };
+        assert_eq!(edge_force(&p, 2e-3, 2.7e-4, at(1.5e-6, vn, false)), 0.0); // deeper than one step's travel
+        assert_eq!(edge_force(&p, 2e-3, 2.7e-4, at(0.5e-6, vn, true)), 0.0); // a light contact that lasts
+        assert_eq!(edge_force(&p, 2e-3, 2.7e-4, at(-1e-7, vn, false)), 0.0); // approaching, apart
+        assert_ne!(edge_force(&p, 2e-3, 2.7e-4, at(0.5e-6, vn, false)), 0.0); // entered this step
+        assert_ne!(edge_force(&p, 2e-3, 2.7e-4, at(-0.5e-6, -vn, true)), 0.0); // left this step
+        assert_eq!(edge_force(&p, 2e-3, 2.7e-4, at(-0.5e-6, -vn, false)), 0.0); // was not touching
         let clipped = ContactParams { clip_attraction: true, ..p };
-        assert_eq!(edge_force(&clipped, 2e-3, 2.7e-4, -0.5e-6, -vn, dt), 0.0);
+        assert_eq!(edge_force(&clipped, 2e-3, 2.7e-4, at(-0.5e-6, -vn, true)), 0.0);
     }
 }

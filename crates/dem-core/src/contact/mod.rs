@@ -5,7 +5,7 @@ mod hertz;
 mod pairs;
 mod tangential;
 
-pub use edge::{add_edge, edge_force, shear_time};
+pub use edge::{add_edge, edge_force, shear_time, Edge};
 pub use hertz::{close_contact, elastic_energy, hertz_mindlin, ContactGeometry, ContactOutput, Kinematics};
 pub use pairs::{pair_forces, PairBuffers, PairContact};
 pub use tangential::{MindlinHistory, MindlinProjected, MindlinWallLegacy, NoFriction, Tangential};
@@ -26,6 +26,12 @@ pub struct ContactHistory {
 }
 
 impl ContactHistory {
+    /// Whether the contact was touching at the last step (a history is cleared when it ends).
+    #[inline]
+    pub fn touched(&self) -> bool {
+        *self != Self::default()
+    }
+
     /// The same history seen from the other grain (the shear is a relative displacement).
     #[inline]
     pub fn flipped(self) -> Self {

@@ -6,7 +6,8 @@
 use rayon::prelude::*;
 
 use super::{
-    add_edge, close_contact, hertz_mindlin, shear_time, ContactGeometry, ContactHistory, ContactOutput, Kinematics, StepRule, Tangential,
+    add_edge, close_contact, hertz_mindlin, shear_time, ContactGeometry, ContactHistory, ContactOutput, Edge, Kinematics, StepRule,
+    Tangential,
 };
 use crate::boundary::Domain;
 use crate::neighbor::PairList;
@@ -126,6 +127,7 @@ fn evaluate<T: Tangential, const ENERGY: bool, const PERIODIC: bool, const EDGE:
     let (ri, rj) = (radius[i], radius[j]);
     let sum = ri + rj;
     let touching = dist2 < sum * sum;
+    let touched = history.touched();
     if !touching {
         let near = sum + reach;
         if !EDGE || dist2 >= near * near {
@@ -151,20 +153,24 @@ fn evaluate<T: Tangential, const ENERGY: bool, const PERIODIC: bool, const EDGE:
     let kin = Kinematics { v_i: p.velocity[i], omega_i: p.omega[i], v_j: p.velocity[j], omega_j: p.omega[j] };
     let end = end_kinematics::<ENERGY>(p, i, j, &kin);
     let params = table.get(p.species[i] as usize, p.species[j] as usize);
-    let vn = if EDGE { (kin.v_i - kin.v_j).dot(&geometry.normal) } else { 0.0 };
+    let edge = Edge { delta, vn: if EDGE { (kin.v_i - kin.v_j).dot(&geometry.normal) } else { 0.0 }, touched, dt: rule.dt };
     let mut out = if touching {
-        let shear_dt = if EDGE { shear_time(delta, vn, rule.dt) } else { rule.dt };
+        let shear_dt = if EDGE { shear_time(edge) } else { rule.dt };
         let vn_free = if rule.implicit_dt > 0.0 { (p.velocity_free[i] - p.velocity_free[j]).dot(&geometry.normal) } else { 0.0 };
         hertz_mindlin::<T, ENERGY>(params, &geometry, &kin, &end, vn_free, history, shear_dt, rule.implicit_dt)
     } else {
         ContactOutput::default()
     };
     if EDGE {
-        add_edge(&mut out, params, geometry.reff, geometry.meff, &geometry.normal, delta, vn, rule.dt);
+        add_edge(&mut out, params, geometry.reff, geometry.meff, &geometry.normal, edge);
     }
     close_contact::<ENERGY>(&mut out, history, &end, &geometry.normal, geometry.meff, rule.dt);
-    if EDGE && !touching && out.force == Vec3::zeros() {
-        return None;
+    if !touching {
+        // Only the release correction acted: the contact has ended.
+        *history = ContactHistory::default();
+        if out.force == Vec3::zeros() {
+            return None;
+        }
     }
     Some(PairContact {
         i: pair[0],

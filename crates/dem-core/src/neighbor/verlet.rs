@@ -137,17 +137,19 @@ impl PairList {
     /// attached to the ordered pair (lower internal slot first); a pair whose order flipped
     /// in the re-sort gets the vector negated, since the history is the displacement of i
     /// relative to j.
-    pub fn restore(&mut self, parts: &Particles, memory: &HistoryMemory) {
+    /// Only pairs closer than `slack` (beyond touching) are looked up: a pair that touched
+    /// at the last force evaluation has parted by at most one step's travel since.
+    pub fn restore(&mut self, parts: &Particles, memory: &HistoryMemory, slack: f64) {
         if memory.is_empty() {
             return;
         }
         let image = &self.image;
         self.pairs.par_iter().zip(self.history.par_iter_mut()).enumerate().for_each(|(k, (p, h))| {
-            // Only touching pairs can carry a history: a pair that separated has its history
-            // cleared at the next force evaluation anyway, so the look-up is skipped.
+            // Only pairs touching or just parted can carry a history (the edge correction
+            // of a release needs to know the pair touched), so farther ones skip the look-up.
             let (i, j) = (p[0] as usize, p[1] as usize);
             let d = parts.position[i] - parts.position[j] + image.get(k).copied().unwrap_or_else(Vec3::zeros);
-            let reach = parts.radius[i] + parts.radius[j];
+            let reach = parts.radius[i] + parts.radius[j] + slack;
             if d.norm_squared() >= reach * reach {
                 return;
             }

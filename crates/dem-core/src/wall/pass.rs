@@ -5,7 +5,7 @@ use rayon::prelude::*;
 
 use super::{Mesh, Shape, Surface, Wall};
 use crate::contact::{
-    add_edge, close_contact, hertz_mindlin, shear_time, ContactGeometry, ContactHistory, ContactOutput, Kinematics, MindlinHistory,
+    add_edge, close_contact, hertz_mindlin, shear_time, ContactGeometry, ContactHistory, ContactOutput, Edge, Kinematics, MindlinHistory,
     MindlinWallLegacy, NoFriction, StepRule, Tangential,
 };
 use crate::state::{Particles, Vec3};
@@ -178,6 +178,7 @@ fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool, const EDGE: bool
     let probe = if EDGE { r + reach } else { r };
     let found = surface.contact_of(i, &(position - offset), probe).map(|(n, d)| (n, d - (probe - r)));
     let touching = matches!(found, Some((_, delta)) if delta > 0.0);
+    let touched = history.touched();
     let Some((normal, delta)) = found else {
         if *history != ContactHistory::default() {
             *history = ContactHistory::default();
@@ -187,21 +188,25 @@ fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool, const EDGE: bool
     if !touching {
         history.shear = Vec3::zeros();
     }
-    let vn = if EDGE { (kin.v_i - wall_velocity).dot(&normal) } else { 0.0 };
+    let edge = Edge { delta, vn: if EDGE { (kin.v_i - wall_velocity).dot(&normal) } else { 0.0 }, touched, dt: rule.dt };
     let mut out = if touching {
         let arm_factor = if rule.legacy_walls { 0.0 } else { wall.arm.overlap_factor() };
         let arm_i = r - arm_factor * delta;
         let geometry = ContactGeometry { normal, delta, reff: r, meff: mass, arm_i, arm_j: 0.0 };
-        let shear_dt = if EDGE { shear_time(delta, vn, rule.dt) } else { rule.dt };
+        let shear_dt = if EDGE { shear_time(edge) } else { rule.dt };
         let vn_free = (free - wall_velocity).dot(&normal);
         hertz_mindlin::<T, ENERGY>(&wall.params, &geometry, &kin, &end, vn_free, history, shear_dt, rule.implicit_dt)
     } else {
         ContactOutput::default()
     };
     if EDGE {
-        add_edge(&mut out, &wall.params, r, mass, &normal, delta, vn, rule.dt);
+        add_edge(&mut out, &wall.params, r, mass, &normal, edge);
     }
     close_contact::<ENERGY>(&mut out, history, &end, &normal, mass, rule.dt);
+    if !touching {
+        // Only the release correction acted: the contact has ended.
+        *history = ContactHistory::default();
+    }
     (touching || out.force != Vec3::zeros()).then_some((normal, out))
 }
 
