@@ -5,6 +5,7 @@
     granrust info RUN.h5
     granrust analyze RUN.h5 --plots DIR
     granrust demo --out DIR [--seconds S]
+    granrust accuracy SCENE.toml --out DIR [--fractions 0.4,0.2,...] [--warmup S] [--window S] [--lammps] [--tol X]
 
 ``--checkpoint-every`` takes seconds of wall time (``600`` or ``600s``, the default) or a
 number of time steps (``20000steps``). ``resume`` refuses a run it cannot continue (no
@@ -89,7 +90,43 @@ def _parser() -> argparse.ArgumentParser:
     d.add_argument("--seconds", type=float, default=5.0, help="wall time of the run (default 5 s)")
     d.add_argument("--threads", type=int, default=None)
     d.add_argument("--quiet", action="store_true")
+    c = sub.add_parser("accuracy", help="error against run time of a scene on a ladder of time steps")
+    c.add_argument("scene", help="scene file (TOML)")
+    c.add_argument("--out", required=True, help="directory for accuracy.txt, .csv, .json and accuracy.png")
+    c.add_argument("--fractions", default=None, help="time steps in units of t_ray, comma-separated "
+                   "(default 0.4,0.2,0.1,0.05,0.025; rungs above the stability bound are left out)")
+    c.add_argument("--warmup", type=float, default=0.05, help="seconds run before the window (default 0.05)")
+    c.add_argument("--window", type=float, default=0.1, help="seconds of the measured window (default 0.1)")
+    c.add_argument("--lammps", action="store_true", help="also run the ladder with LAMMPS' rules")
+    c.add_argument("--tol", type=float, default=None, help="report the cheapest rung whose errors all meet this")
+    c.add_argument("--grains", type=int, default=None, help="override [grains].count (a smaller trial)")
+    c.add_argument("--threads", type=int, default=None)
     return p
+
+
+def _accuracy(args: argparse.Namespace) -> int:
+    from granrust import accuracy
+
+    fractions = accuracy.FRACTIONS if args.fractions is None else tuple(float(f) for f in args.fractions.split(","))
+    overrides = {"grains.count": args.grains} if args.grains else None
+    report = accuracy.accuracy(args.scene, fractions=fractions, warmup=args.warmup, window=args.window,
+                               conventions=("granrust", "lammps") if args.lammps else ("granrust",),
+                               overrides=overrides, threads=args.threads)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    text = report.table()
+    if args.tol is not None:
+        for conv in report.conventions():
+            best = accuracy.cheapest(report, args.tol, conv)
+            text += (f"\ncheapest {conv} rung meeting {args.tol:g}: "
+                     + (f"dt = {best.fraction:g} t_ray ({best.dt:.3e} s), {best.particle_steps_per_s:.3e} particle-steps/s"
+                        if best else "none"))
+    (out / "accuracy.txt").write_text(text + "\n")
+    (out / "accuracy.json").write_text(report.to_json())
+    report.write_csv(out / "accuracy.csv")
+    report.plot(out / "accuracy.png")
+    print(text)
+    return EXIT_OK
 
 
 def _report(result: object) -> int:
@@ -196,6 +233,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return EXIT_OK
         if args.verb == "demo":
             return _demo(args.out, args.seconds, args.threads, args.quiet)
+        if args.verb == "accuracy":
+            return _accuracy(args)
     except SceneError as exc:
         print(f"granrust {args.verb}: {exc}", file=sys.stderr)
         return EXIT_SCENE
