@@ -24,16 +24,19 @@ MASS = 8000.0 * 4.0 / 3.0 * math.pi * R**3
 
 
 def bed(grain: ContactParams, wall: ContactParams, gamma: float = 3.0, freq: float = 200.0, **kwargs) -> System:
-    """128 grains in four square layers on a plate vibrating at ``gamma``, ``freq``."""
+    """256 grains in four staggered layers, thrown at 0.3 m/s and spinning, on a plate
+    vibrating at ``gamma``, ``freq``: they collide, slide and roll."""
     rng = np.random.default_rng(11)
-    n_side, layers = 8, 2
+    n_side, layers = 8, 4
     length = n_side * 2.1 * R
     sites = (np.arange(n_side) + 0.5) * length / n_side
-    pos = np.array([(x, y, R * 1.01 + k * 2.2 * R) for k in range(layers) for x in sites for y in sites], dtype=float)
-    pos[:, :2] += rng.uniform(-1e-4, 1e-4, (len(pos), 2))
+    pos = np.array([((x + (k % 2) * 1.05 * R) % length, (y + (k % 2) * 1.05 * R) % length, R * 1.01 + k * 1.8 * R)
+                    for k in range(layers) for x in sites for y in sites], dtype=float)
+    pos[:, :2] += rng.uniform(-5e-5, 5e-5, (len(pos), 2))
     plate = PlaneWall(point=(0, 0, 0), normal=(0, 0, 1), params=wall, motion=SineMotion.from_gamma(gamma, freq))
-    return System(pos, R, contacts=grain, walls=[plate], periodic=(True, True, False),
-                  domain=((0, 0, -0.01), (length, length, 0.5)), track_energy=True, **kwargs)
+    return System(pos, R, contacts=grain, walls=[plate], periodic=(True, True, False), velocities=rng.normal(0, 0.3, pos.shape),
+                  omegas=rng.normal(0, 100.0, pos.shape), domain=((0, 0, -0.01), (length, length, 0.5)), track_energy=True,
+                  **kwargs)
 
 
 def run_bed(s: System, duration: float) -> tuple[float, float]:
@@ -51,34 +54,36 @@ def run_bed(s: System, duration: float) -> tuple[float, float]:
     return worst / through, fastest
 
 
+def assert_bounded_and_second_order(name: str, make, duration: float = 0.02) -> None:
+    """The bed runs at the default step with a bounded residual, and the residual is the
+    integration error it claims to be: it falls at second order at half the step."""
+    (coarse, fastest), (fine, _) = (run_bed(make(fraction), duration) for fraction in (0.2, 0.1))
+    print(f"\n{name}: residual {coarse:.1e} at 0.2 t_ray, {fine:.1e} at 0.1 t_ray; fastest grain {fastest:.2f} m/s")
+    assert fastest > 0.1, "the bed must move"
+    assert coarse < 0.1
+    assert coarse / fine > 3.5
+
+
 def test_real_steel_runs_at_its_rayleigh_time():
     """Y = 210 GPa (not the thesis' softened 210 MPa): t_ray about 2.1 us."""
     steel = ContactParams.from_materials(210e9, 0.293, gamma_n=TABLE_A1.grain.gamma_n, gamma_t=TABLE_A1.grain.gamma_t, mu=0.5)
     wall = ContactParams.from_materials(210e9, 0.293, gamma_n=TABLE_A1.wall.gamma_n, gamma_t=TABLE_A1.wall.gamma_t, mu=0.5)
-    s = bed(steel, wall, material=(210e9, 0.293))
-    assert 1.9e-6 < s.resolved_dt / 0.2 < 2.3e-6
-    residual, fastest = run_bed(s, 0.01)
-    print(f"\nreal steel: dt {s.resolved_dt:.2e} s, residual {residual:.1e}, fastest grain {fastest:.2f} m/s")
-    assert fastest > 0.05
-    assert residual < 1e-2
+    assert 1.9e-6 < bed(steel, wall, material=(210e9, 0.293)).resolved_dt / 0.2 < 2.3e-6
+    assert_bounded_and_second_order("real steel", lambda f: bed(steel, wall, material=(210e9, 0.293), dt_fraction=f), 0.005)
 
 
 @pytest.mark.parametrize("gamma, freq", [(100.0, 200.0), (3.0, 50.0)])
 def test_violent_and_gentle_drives(gamma, freq):
-    s = bed(TABLE_A1.grain, TABLE_A1.wall, gamma, freq)
-    residual, fastest = run_bed(s, 0.02)
-    print(f"\nGamma {gamma} at {freq} Hz: residual {residual:.1e}, fastest grain {fastest:.2f} m/s")
-    assert fastest > 0.1
-    assert residual < 1e-2
+    assert_bounded_and_second_order(f"Gamma {gamma} at {freq} Hz",
+                                    lambda f: bed(TABLE_A1.grain, TABLE_A1.wall, gamma, freq, dt_fraction=f))
 
 
 @pytest.mark.parametrize("mu", [0.0, 1.0])
 def test_frictionless_and_high_friction(mu):
+    """With mu = 1 and spinning grains the default step's residual is about 5 %: a real
+    step error of sliding contacts, which the residual reports (it falls 7x per halving)."""
     grain, wall = (dataclasses.replace(p, mu=mu) for p in (TABLE_A1.grain, TABLE_A1.wall))
-    residual, fastest = run_bed(bed(grain, wall), 0.02)
-    print(f"\nmu = {mu}: residual {residual:.1e}")
-    assert fastest > 0.1
-    assert residual < 1e-2
+    assert_bounded_and_second_order(f"mu = {mu}", lambda f: bed(grain, wall, dt_fraction=f))
 
 
 def test_table_a3_damping_at_the_thesis_step():
@@ -86,10 +91,7 @@ def test_table_a3_damping_at_the_thesis_step():
     (the end-of-step damping's dense-pack limit is 1.7e-5 s there); twice that damping is
     refused, naming the step and the bound."""
     strong = [dataclasses.replace(p, gamma_n=2.9e8) for p in (TABLE_A3.grain, TABLE_A3.wall)]
-    residual, fastest = run_bed(bed(*strong, dt=1.35e-5), 0.02)
-    print(f"\ngamma_n = 2.9e8: residual {residual:.1e}")
-    assert fastest > 0.05
-    assert residual < 1e-2
+    assert_bounded_and_second_order("gamma_n = 2.9e8", lambda f: bed(*strong, dt=f / 0.2 * 1.35e-5))
     stronger = [dataclasses.replace(p, gamma_n=6e8) for p in (TABLE_A3.grain, TABLE_A3.wall)]
     with pytest.raises(SceneError, match=r"dt = 1.35.*e-5 s is above the stability bound 8\.3"):
         bed(*stronger, dt=1.35e-5)
