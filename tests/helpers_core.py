@@ -129,7 +129,7 @@ def pair_impact(v: float, gamma_n: float, dt_fraction: float, kn: float = KN_SS)
 
 
 def wall_impact(v: float, gamma_n: float, dt_fraction: float, gap: float = 0.05 * R,
-                edge_correction: bool = True):
+                edge_correction: bool | None = True, convention: str = "granrust"):
     """A steel sphere hitting a plane wall (wall parameters of appendix A) at speed v from
     ``gap`` above it."""
     pos = np.array([[0.0, 0.0, R + gap]])
@@ -139,7 +139,8 @@ def wall_impact(v: float, gamma_n: float, dt_fraction: float, gap: float = 0.05 
     # The time step follows from the steel-steel material (t_ray of the grain), as in a scene.
     s = System(pos, R, contacts=ContactParams(kn=KN_SS), velocities=vel, densities=RHO,
                walls=[wall], gravity=(0.0, 0.0, 0.0), dt_fraction=dt_fraction,
-               domain=((-0.01, -0.01, -0.01), (0.01, 0.01, 0.03)), edge_correction=edge_correction)
+               domain=((-0.01, -0.01, -0.01), (0.01, 0.01, 0.03)), edge_correction=edge_correction,
+               convention=convention)
 
     def overlap(sys):
         return R - sys.position[0, 2]

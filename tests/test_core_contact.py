@@ -182,7 +182,12 @@ def test_edge_correction_makes_restitution_independent_of_the_onset_phase():
         errors = np.array([wall_impact(v, GN_SW, 0.02, gap=g, edge_correction=edge)[0] / e_ref - 1 for g in gaps])
         spread[edge] = (np.abs(errors).max(), errors.std())
         print(f"\nedge correction {edge}: max |e/e_ref - 1| {spread[edge][0]:.2e}, spread over phases {spread[edge][1]:.2e}")
-    # Measured: max 6.0e-6, spread 9.7e-8 with the correction; spread 1.7e-4 without.
+    lammps = np.array([wall_impact(v, GN_SW, 0.02, gap=g, edge_correction=None, convention="lammps")[0] / e_ref - 1
+                       for g in gaps])
+    print(f"convention lammps: max |e/e_ref - 1| {np.abs(lammps).max():.2e}, spread over phases {lammps.std():.2e}")
+    # Measured: max 6.0e-6, spread 9.7e-8 with the correction; max 2.5e-4, spread 1.7e-4
+    # without; LAMMPS' rules (explicit damping, no correction) max 1.3e-3.
     assert spread[True][0] < 1e-5
     assert spread[True][1] < 3e-7
     assert spread[False][1] > 300 * spread[True][1]   # the phase dependence is real without it
+    assert np.abs(lammps).max() > 100 * spread[True][0]
