@@ -106,14 +106,15 @@ class AccuracyReport:
         return out
 
     def significant_errors(self, rung: Rung) -> dict[str, float]:
-        """:meth:`errors` with each observable's difference counted only beyond twice the
-        combined statistical error of the two means (below it, it is noise, not step error)."""
+        """:meth:`errors` with each observable's difference counted only beyond three times
+        the combined block error of the two means (below it, it is noise, not step error;
+        the blocks of a chaotic run are correlated, so their error is an underestimate)."""
         finest = self.ladder(rung.convention)[-1]
         out = self.errors(rung)
         for name in rung.means:
             if name in out and finest.means[name]:
                 noise = math.hypot(rung.noise[name], finest.noise[name]) / abs(finest.means[name])
-                out[name] = max(out[name] - 2.0 * noise, 0.0)
+                out[name] = max(out[name] - 3.0 * noise, 0.0)
         return out
 
     def orders(self, convention: str, name: str) -> list[float]:

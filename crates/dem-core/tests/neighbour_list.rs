@@ -7,7 +7,7 @@ use std::collections::BTreeSet;
 mod common;
 
 use common::Rng;
-use dem_core::{Convention, ContactParams, Domain, Drive, PairTable, RebuildPolicy, System, SystemConfig, Tracking, Vec3};
+use dem_core::{Domain, System, Vec3};
 
 const R_MAX: f64 = 0.002;
 
@@ -32,32 +32,11 @@ fn packing() -> (System, Vec<f64>) {
     }
     let n = position.len();
     let hi = Vec3::new(nx as f64 * spacing, ny as f64 * spacing, (nz as f64 + 1.0) * spacing);
-    let params = ContactParams { kn: 153e6, kt: 190e6, gamma_n: 3.1e4, gamma_t: 9.3e3, mu: 0.5, clip_attraction: false };
-    let system = System::new(SystemConfig {
-        position,
-        velocity,
-        omega: vec![Vec3::zeros(); n],
-        radius: radius.clone(),
-        mass: radius.iter().map(|r| 8000.0 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)).collect(),
-        species: vec![0; n],
-        table: PairTable::new(1, vec![params]).unwrap(),
-        walls: vec![],
-        drive: Drive::Static,
-        clumps: vec![],
-        lid: None,
-        tracking: Tracking::default(),
-        gravity: Vec3::zeros(),
-        domain: Domain { lo: Vec3::zeros(), hi, periodic: [true, true, false] },
-        dt: 1e-6,
-        skin: Some(0.2 * R_MAX),
-        threads: 1,
-        max_initial_overlap: 0.02,
-        rebuild: RebuildPolicy::Auto,
-        convention: Convention::Granrust,
-        edge_correction: true,
-        start_time: 0.0,
-    })
-    .unwrap();
+    let domain = Domain { lo: Vec3::zeros(), hi, periodic: [true, true, false] };
+    let mut cfg = common::grains(position, velocity, vec![Vec3::zeros(); n], radius.clone(), domain, common::STEEL_STEEL);
+    cfg.dt = 1e-6;
+    cfg.skin = Some(0.2 * R_MAX);
+    let system = System::new(cfg).unwrap();
     (system, radius)
 }
 

@@ -74,10 +74,20 @@ impl Tangential for MindlinHistory {
 /// tangential force at all (LAMMPS leaves the history alone during its set-up, so every
 /// contact present then, whose damping exceeds the cap, starts with zero tangential force).
 /// That is LAMMPS' behaviour, not physics: granrust's own law caps the force.
+///
+/// `WALL` gives LAMMPS' `fix wall/gran hertz/history` (its granular-model framework, 2023
+/// on): a capped contact's history is reset dividing by `kt` alone where the force used
+/// `kt sqrt(Reff delta)`, which leaves the reset spring `sqrt(Reff delta)` times the one
+/// that gives the capped force. Reproduced for side-by-side runs, as LAMMPS' behaviour.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct MindlinProjected;
+pub struct MindlinLegacy<const WALL: bool>;
 
-impl Tangential for MindlinProjected {
+/// LAMMPS' `gran/hertz/history` pair rule.
+pub type MindlinProjected = MindlinLegacy<false>;
+/// LAMMPS' `fix wall/gran hertz/history` wall rule.
+pub type MindlinWallLegacy = MindlinLegacy<true>;
+
+impl<const WALL: bool> Tangential for MindlinLegacy<WALL> {
     const ACTIVE: bool = true;
 
     #[inline(always)]
@@ -91,38 +101,11 @@ impl Tangential for MindlinProjected {
         normal_force: f64,
         dt: f64,
     ) -> Vec3 {
-        legacy_force::<false>(p, shear, normal, vt, poly, meff, normal_force, dt)
+        legacy_force::<WALL>(p, shear, normal, vt, poly, meff, normal_force, dt)
     }
 }
 
-/// LAMMPS' `fix wall/gran hertz/history` (its granular-model framework, 2023 on): the law of
-/// [`MindlinProjected`], except that a capped contact's history is reset dividing by `kt`
-/// alone where the force used `kt sqrt(Reff delta)`, which leaves the reset spring
-/// `sqrt(Reff delta)` times the one that gives the capped force. Reproduced for
-/// side-by-side runs; it is LAMMPS' behaviour, not physics.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct MindlinWallLegacy;
-
-impl Tangential for MindlinWallLegacy {
-    const ACTIVE: bool = true;
-
-    #[inline(always)]
-    fn force(
-        p: &ContactParams,
-        shear: &mut Vec3,
-        normal: &Vec3,
-        vt: &Vec3,
-        poly: f64,
-        meff: f64,
-        normal_force: f64,
-        dt: f64,
-    ) -> Vec3 {
-        legacy_force::<true>(p, shear, normal, vt, poly, meff, normal_force, dt)
-    }
-}
-
-/// The legacy update of [`MindlinProjected`]; `WALL` selects the reset of
-/// [`MindlinWallLegacy`].
+/// The legacy update of [`MindlinLegacy`]; `WALL` selects the wall's reset.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn legacy_force<const WALL: bool>(
