@@ -127,9 +127,11 @@ pub fn hertz_mindlin<T: Tangential, const ENERGY: bool>(
 /// At rest `u_free = 0` and nothing changes, so the damping vanishes; for a lone pair this
 /// is the exact end-of-step damping of the contact. The damping of the neighbouring contacts
 /// is left out of the prediction: it would feed each contact's damping into the next
-/// step's damping of its neighbours, a lagged iteration that diverges in dense packs once
-/// `c dt` times the coordination exceeds a few; left out, the damping is stable for any
-/// `gamma_n dt`, and it is small wherever the grains move slowly.
+/// step's damping of its neighbours, a lagged iteration that diverged in dense packs at a
+/// third of the damping that runs now (measured: gamma_n = 3e8 against 6e8 at the thesis'
+/// step); it is small wherever the grains move slowly. A lone contact is then stable for
+/// any `gamma_n dt`; a grain with `Z` contacts, each solved alone, is over-corrected once
+/// `Z a / (1 + a) > 2`, `a = c h`, the dense-pack limit of `species::stable_time_step`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn normal_damping(
