@@ -219,7 +219,7 @@ impl System {
         for k in 0..system.clumps.len() {
             system.clumps[k].place(&mut system.parts, &system.slot);
         }
-        system.rebuild_neighbours();
+        system.rebuild_neighbours(0.0);
         system.check_initial_overlaps(cfg.max_initial_overlap)?;
         if cfg.tracking.energy {
             system.trackers.energy = Some(EnergyTracker::default());
@@ -397,14 +397,15 @@ impl System {
                 }
             });
         }
+        // Two grains close or part by at most twice the fastest drift of this step.
+        let travel = 2.0 * report.max_speed2.sqrt() * dt;
         let half_skin = 0.5 * self.skin;
         if self.rebuild == RebuildPolicy::EveryStep || report.max_displacement2 > half_skin * half_skin {
-            self.rebuild_neighbours();
+            self.rebuild_neighbours(travel);
         }
         let rebuilt = Instant::now();
         self.times.neighbour += (rebuilt - drifted).as_secs_f64();
-        // Two grains close or part by at most twice the fastest drift of this step.
-        let reach = self.edge_correction.then(|| 2.0 * report.max_speed2.sqrt() * dt);
+        let reach = self.edge_correction.then_some(travel);
         self.compute_forces(dt, reach);
         let forced = Instant::now();
         let kicked = integrate::kick(&mut self.parts, &self.gravity, dt);
@@ -484,8 +485,9 @@ impl System {
     }
 
     /// Wrap periodic positions, sort particles by cell, rebuild the pair list and carry
-    /// the tangential histories over by tag.
-    fn rebuild_neighbours(&mut self) {
+    /// the contact histories over by tag: those of the pairs touching or parted by at most
+    /// `travel` (the farthest two grains can have parted since the last force evaluation).
+    fn rebuild_neighbours(&mut self, travel: f64) {
         let memory = self.list.remember(&self.parts);
         let (domain, grid) = (&self.domain, &self.grid);
         let cells: Vec<usize> = self
@@ -511,8 +513,7 @@ impl System {
         for gaps in &mut self.wall_gaps {
             gaps.invalidate();
         }
-        // A grain drifts far less than half a skin in one step.
-        list.restore(parts, &memory, 0.5 * *skin);
+        list.restore(parts, &memory, travel);
         self.list = list;
         self.reference = self.parts.position.clone();
         self.slot = self.parts.slot_of_tag().into_iter().map(|i| i as u32).collect();

@@ -137,8 +137,8 @@ impl PairList {
     /// attached to the ordered pair (lower internal slot first); a pair whose order flipped
     /// in the re-sort gets the vector negated, since the history is the displacement of i
     /// relative to j.
-    /// Only pairs closer than `slack` (beyond touching) are looked up: a pair that touched
-    /// at the last force evaluation has parted by at most one step's travel since.
+    /// Only pairs closer than `slack` beyond touching are looked up: a pair that touched at
+    /// the last force evaluation has parted by at most the step's travel since.
     pub fn restore(&mut self, parts: &Particles, memory: &HistoryMemory, slack: f64) {
         if memory.is_empty() {
             return;

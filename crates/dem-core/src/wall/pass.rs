@@ -157,9 +157,8 @@ pub fn wall_forces(
 
 /// The contact of grain `i` with the wall: its normal and the kernel's output, or `None`
 /// (then the grain's history with this wall ends). With `EDGE`, a grain that left the
-/// surface during the step (within `reach` of it) gets the release correction. `p` holds
-/// the grain's position, half-step and predicted end-of-step velocities (all forces, for
-/// the energy tally, and damping-free, for the damping), radius and mass.
+/// surface during the step (within `reach` of it) gets the release correction. Only the
+/// grains that reach the surface read their velocities (most grains are far from a wall).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool, const EDGE: bool>(
@@ -167,16 +166,16 @@ fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool, const EDGE: bool
     surface: &S,
     i: usize,
     (offset, wall_velocity): (Vec3, Vec3),
-    p: (&Vec3, Kinematics, Kinematics, Vec3, f64, f64),
+    grains: &GrainView<'_>,
     history: &mut ContactHistory,
     rule: &StepRule,
     reach: f64,
 ) -> Option<(Vec3, ContactOutput)> {
-    let (position, kin, end, free, r, mass) = p;
+    let r = grains.radius[i];
     // Every surface's overlap is linear in the radius: asking with `r + reach` finds the
     // grains up to `reach` away, with the same normal.
     let probe = if EDGE { r + reach } else { r };
-    let found = surface.contact_of(i, &(position - offset), probe).map(|(n, d)| (n, d - (probe - r)));
+    let found = surface.contact_of(i, &(grains.position[i] - offset), probe).map(|(n, d)| (n, d - (probe - r)));
     let touching = matches!(found, Some((_, delta)) if delta > 0.0);
     let touched = history.touched();
     let Some((normal, delta)) = found else {
@@ -188,6 +187,7 @@ fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool, const EDGE: bool
     if !touching {
         history.shear = Vec3::zeros();
     }
+    let (kin, end, free, mass) = grains.kinematics::<ENERGY>(i, wall_velocity, rule);
     let edge = Edge { delta, vn: if EDGE { (kin.v_i - wall_velocity).dot(&normal) } else { 0.0 }, touched, dt: rule.dt };
     let mut out = if touching {
         let arm_factor = if rule.legacy_walls { 0.0 } else { wall.arm.overlap_factor() };
@@ -234,15 +234,15 @@ impl<'a> GrainView<'a> {
         (Self { position, velocity, omega, velocity_end, omega_end, velocity_free, radius, mass }, (force, torque, damping))
     }
 
-    /// What [`grain_contact`] needs of grain `i` against a wall moving at `wall_velocity`:
-    /// the predicted velocities are read only where the energy tally or the damping uses
-    /// them.
+    /// The kinematics of grain `i` against a wall moving at `wall_velocity`: half-step,
+    /// predicted end-of-step (read only for the energy tally) and damping-free (read only
+    /// where the damping uses it) velocities, and the mass.
     #[inline(always)]
-    fn grain<const ENERGY: bool>(&self, i: usize, wall_velocity: Vec3, rule: &StepRule) -> (&Vec3, Kinematics, Kinematics, Vec3, f64, f64) {
+    fn kinematics<const ENERGY: bool>(&self, i: usize, wall_velocity: Vec3, rule: &StepRule) -> (Kinematics, Kinematics, Vec3, f64) {
         let kin = Kinematics { v_i: self.velocity[i], omega_i: self.omega[i], v_j: wall_velocity, omega_j: Vec3::zeros() };
         let end = if ENERGY { Kinematics { v_i: self.velocity_end[i], omega_i: self.omega_end[i], ..kin } } else { kin };
         let free = if rule.implicit_dt > 0.0 { self.velocity_free[i] } else { kin.v_i };
-        (&self.position[i], kin, end, free, self.radius[i], self.mass[i])
+        (kin, end, free, self.mass[i])
     }
 }
 
@@ -295,8 +295,7 @@ fn pass<S: Surface, T: Tangential, const EDGE: bool>(
             if out_of_reach(far, i, h) {
                 return;
             }
-            let grain = grains.grain::<false>(i, motion.1, rule);
-            if let Some((normal, out)) = grain_contact::<S, T, false, EDGE>(wall, surface, i, motion, grain, h, rule, reach) {
+            if let Some((normal, out)) = grain_contact::<S, T, false, EDGE>(wall, surface, i, motion, &grains, h, rule, reach) {
                 add_to_grain::<T>(&out, &normal, rule, (f, tq, d));
             }
         });
@@ -329,8 +328,7 @@ fn pass_recorded<S: Surface, T: Tangential, const EDGE: bool>(
                 (*rec, *diss) = ([Vec3::zeros(); 2], 0.0);
                 return;
             }
-            let grain = grains.grain::<true>(i, motion.1, rule);
-            (*rec, *diss) = match grain_contact::<S, T, true, EDGE>(wall, surface, i, motion, grain, h, rule, reach) {
+            (*rec, *diss) = match grain_contact::<S, T, true, EDGE>(wall, surface, i, motion, &grains, h, rule, reach) {
                 Some((normal, out)) => {
                     add_to_grain::<T>(&out, &normal, rule, (f, tq, d));
                     let fn_part = normal * out.force.dot(&normal);
