@@ -38,15 +38,14 @@ STEPS = (1, 10, 50, 100, 200)
 SAME = 1e-9
 
 
-def dense_box() -> "lammps_peer.PeerScene":
-    """256 grains on an FCC lattice compressed 0.1 % past close packing: every grain
-    touches its 12 neighbours, and the pack, shaken by 0.5 m/s, stays jammed."""
+def dense_box(squeeze: float = 0.999, spin: float = 100.0) -> "lammps_peer.PeerScene":
+    """256 grains on an FCC lattice compressed past close packing (0.1 % by default): every
+    grain touches its 12 neighbours, and the pack, shaken by 0.5 m/s, stays jammed."""
     packing = fcc_box(4, R, np.pi / (3 * np.sqrt(2)))
-    squeeze = 0.999
     n = len(packing.positions)
     rng = np.random.default_rng(7)
     return lammps_peer.PeerScene(packing.positions * squeeze, gaussian_velocities(n, 0.5, seed=3),
-                                 rng.normal(0.0, 100.0, (n, 3)), R, 8000.0, tuple(packing.box * squeeze),
+                                 rng.normal(0.0, spin, (n, 3)), R, 8000.0, tuple(packing.box * squeeze),
                                  TABLE_A1.grain, DT, 0.2 * R)
 
 
@@ -88,6 +87,23 @@ def test_dense_box_same_trajectories_as_lammps(box_runs):
           f"largest differences: position {dx:.1e} R, velocity {dv:.1e}, spin {dw:.1e}")
     assert peer.contacts_per_grain.min() > 5.0, "the box must stay dense"
     assert np.array_equal(ours.contacts_per_grain, peer.contacts_per_grain)
+    assert max(dx, dv, dw) < SAME
+
+
+def test_set_up_contacts_beyond_the_cap_follow_lammps_zero_history_branch():
+    """Contacts that exist at set-up have a zero shear history (LAMMPS does not update it
+    then); where their tangential damping alone exceeds the Coulomb cap, LAMMPS applies no
+    tangential force at all at the first step (granrust's own rules cap it). A barely
+    compressed pack (overlaps 2e-8 m, so tiny normal forces) of fast-spinning grains puts
+    most set-up contacts in that branch; the first forces must match."""
+    scene = dense_box(squeeze=1 - 1e-5, spin=2000.0)
+    steps = (1, 2, 10)
+    ours, peer = lammps_peer.granrust_trajectory(scene, steps), lammps_peer.lammps_trajectory(scene, steps)
+    dx, dv, dw = differences(ours, peer)
+    capped = lammps_peer.granrust_trajectory(scene, steps, convention="granrust")
+    print(f"\nset-up contacts beyond the cap: differences position {dx:.1e} R, velocity {dv:.1e}, spin {dw:.1e}; "
+          f"granrust's capping rule moves the spins by {differences(capped, peer)[2]:.1e}")
+    assert peer.contacts_per_grain[0] > 5.0
     assert max(dx, dv, dw) < SAME
 
 
