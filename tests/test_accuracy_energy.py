@@ -29,7 +29,8 @@ SAMPLES = 40
 
 def worst_residual(s: System, duration: float) -> tuple[float, list[float]]:
     """Largest |residual| over ``SAMPLES`` samples of a run of ``duration``, over the energy
-    that went through the system by its end, and the pair contacts per grain at each sample."""
+    that went through the system by its end, and the coordination (grain-pair contacts per
+    grain, 2 x touching pairs / N) at each sample."""
     chunk = max(int(round(duration / s.resolved_dt)) // SAMPLES, 1)
     worst, contacts = 0.0, []
     for _ in range(SAMPLES):
@@ -100,26 +101,26 @@ def test_residual_of_a_frictional_gas_is_second_order():
 
 @functools.lru_cache(maxsize=None)
 def settled_bed() -> tuple[np.ndarray, float]:
-    """200 grains poured into a 2 x 2 cm periodic box (table A.1) and settled; pair
-    contacts per grain of the packing."""
+    """200 grains poured into a 2 x 2 cm periodic box (table A.1) and settled, and the
+    packing's coordination."""
     s = periodic_box(200, drive="static", size=(0.02, 0.02), seed=3, params=TABLE_A1).system
     return s.position, 2 * s.contact_count() / s.n
 
 
 def test_residual_of_a_vibrated_frictional_bed_is_second_order():
-    """The settled bed on the plate vibrating at Gamma = 3, 200 Hz (the thesis' frequency),
-    over 8 periods: it stays in contact with itself and the plate (at least about one pair
-    contact per grain at every sample, 2.3 on average) while its frictional contacts slide
-    and roll."""
+    """The settled bed (coordination 4.7) on the plate vibrating at Gamma = 3, 200 Hz (the
+    thesis' frequency), over 8 periods: it stays in contact with itself and the plate
+    (coordination 2.3 on average, never below 0.8; the old tally measured order 1 here)
+    while its frictional contacts slide and roll."""
     positions, packed = settled_bed()
-    assert packed > 4.0, f"the poured packing must be dense: {packed:.2f} pair contacts per grain"
+    assert packed > 4.0, f"the poured packing must be dense: coordination {packed:.2f}"
     errors = []
     for fraction in FRACTIONS:
         s = periodic_box(200, 3.0, 200.0, drive="cos", size=(0.02, 0.02), seed=3, params=TABLE_A1,
                          positions=positions, dt=fraction * T_RAY, track=["energy_balance"]).system
         error, contacts = worst_residual(s, 0.04)
         errors.append(error)
-        assert np.mean(contacts) > 2.0 and min(contacts) > 0.5, f"contacts per grain: {np.mean(contacts):.2f}"
+        assert np.mean(contacts) > 2.0 and min(contacts) > 0.5, f"coordination: {np.mean(contacts):.2f}"
     report("vibrated bed", errors)
     eb = s.observe("energy_balance")
     assert eb["drive_work"] > 0 and eb["dissipated"] > 0.5 * eb["drive_work"]
