@@ -146,6 +146,9 @@ def test_analyze_and_demo(tmp_path, capsys):
     assert (demo / "run.h5").exists() and any(p.suffix == ".png" for p in (demo / "plots").iterdir())
     run = runfile.open_run(demo / "run.h5")
     assert run.lengths["kinetic_energy"] > 1 and run.checkpoint["status"] in ("interrupted", "complete")
+    # The thesis' scene, from the examples the package ships (not a fallback): the vane.
+    assert run.lengths["vane"] > 1 and run.resolved["container"]["kind"] == "cone_cylinder"
+    assert (demo / "plots" / "vane_trajectory.png").exists() or any("vane" in p.name for p in (demo / "plots").iterdir())
 
 
 def test_python_api_mirrors_the_cli(tmp_path, scene):
@@ -323,3 +326,18 @@ def test_bad_containers_are_refused_naming_the_key_and_the_file(tmp_path):
     first = int(np.flatnonzero((triangles == 5).any(axis=1))[0]) + 1
     assert f"{tmp_path / 'cup.stl'}: facet {first} of {len(triangles)} (counted from 1 in file order) has a " \
            "non-finite vertex" in done.stderr
+
+
+def test_shipped_examples_run_by_name_from_anywhere(tmp_path, capsys, monkeypatch):
+    """The example scenes ship with the package: `granrust examples` lists them and a name
+    stands for its file in any working directory; an unknown name says what exists."""
+    from granrust import scenefile
+
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["examples"]) == 0
+    listed = capsys.readouterr().out
+    assert "vane " in listed and "quasi2d_pour" in listed
+    assert scenefile.load("box").source == str(scenefile.EXAMPLES_DIR / "box.toml")
+    assert scenefile.load("vane.toml").resolved["container"]["kind"] == "cone_cylinder"
+    assert cli.main(["run", "nosuch", "--out", "x.h5", "--quiet"]) == cli.EXIT_SCENE
+    assert "no shipped example" in capsys.readouterr().err and "vane" in listed

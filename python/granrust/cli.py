@@ -1,12 +1,14 @@
 """The ``granrust`` command line.
 
-    granrust run SCENE.toml --out RUN.h5 [--threads N] [--quiet] [--checkpoint-every P] [--force]
+    granrust run SCENE --out RUN.h5 [--threads N] [--quiet] [--checkpoint-every P] [--force]
     granrust resume RUN.h5 [--restart] [--threads N] [--quiet] [--checkpoint-every P]
     granrust info RUN.h5
     granrust analyze RUN.h5 --plots DIR
     granrust demo --out DIR [--seconds S]
+    granrust examples
     granrust accuracy SCENE.toml --out DIR [--fractions 0.4,0.2,...] [--warmup S] [--window S] [--lammps] [--tol X]
 
+SCENE is a scene file or the name of an example the package ships (``granrust examples``).
 ``--checkpoint-every`` takes seconds of wall time (``600`` or ``600s``, the default) or a
 number of time steps (``20000steps``). ``resume`` refuses a run it cannot continue (no
 checkpoint, or a run file or checkpoint that cannot be read) unless ``--restart`` lets it
@@ -28,35 +30,6 @@ if TYPE_CHECKING:
 
 EXIT_OK, EXIT_IO, EXIT_SCENE, EXIT_DIVERGED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
-#: The small scene of ``granrust demo`` when examples/vane.toml cannot be built here
-#: (its cone-based cylinder and vane need the scene builders): a vibrated box.
-DEMO_FALLBACK = """\
-[simulation]
-duration = 2.0
-dt = 1.35e-5
-seed = 1
-
-[container]
-kind = "box"
-size = [0.04, 0.04, 0.06]
-
-[drive]
-kind = "sine"
-frequency = 200.0
-gamma = 19.5
-
-[grains]
-count = 300
-fill = "pour"
-
-[record]
-collective_rotation = 5e-4
-angular_momentum = 5e-4
-center_of_mass = 5e-4
-kinetic_energy = 1e-3
-coordination = { interval = 5e-3, tolerance = 0.05 }
-frames = { interval = 5e-3, subset = 50 }
-"""
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -70,7 +43,7 @@ def _parser() -> argparse.ArgumentParser:
                        help="checkpoint period: seconds of wall time (600, 600s; default 600) or steps (20000steps)")
 
     r = sub.add_parser("run", help="run a scene file into an HDF5 run file")
-    r.add_argument("scene", help="scene file (TOML)")
+    r.add_argument("scene", help="scene file (TOML), or the name of a shipped example (granrust examples)")
     r.add_argument("--out", required=True, help="run file to write (HDF5)")
     r.add_argument("--force", action="store_true", help="overwrite an existing run file")
     common(r)
@@ -90,8 +63,9 @@ def _parser() -> argparse.ArgumentParser:
     d.add_argument("--seconds", type=float, default=5.0, help="wall time of the run (default 5 s)")
     d.add_argument("--threads", type=int, default=None)
     d.add_argument("--quiet", action="store_true")
+    sub.add_parser("examples", help="list the example scenes shipped with the package")
     c = sub.add_parser("accuracy", help="error against run time of a scene on a ladder of time steps")
-    c.add_argument("scene", help="scene file (TOML)")
+    c.add_argument("scene", help="scene file (TOML), or the name of a shipped example")
     c.add_argument("--out", required=True, help="directory for accuracy.txt, .csv, .json and accuracy.png")
     c.add_argument("--fractions", default=None, help="time steps in units of t_ray, comma-separated "
                    "(default 0.4,0.2,0.1,0.05,0.025; rungs above the stability bound are left out)")
@@ -188,22 +162,16 @@ def _consistent_copy(run: RunFile, copy: str) -> None:
 
 def _demo(out: str, seconds: float, threads: int | None, quiet: bool) -> int:
     from granrust import driver, scenefile
-    from granrust.errors import SceneError
 
     os.makedirs(out, exist_ok=True)
     path = os.path.join(out, "run.h5")
-    example = Path(__file__).resolve().parents[2] / "examples" / "vane.toml"
-    result = None
-    if example.exists():
-        try:
-            scene = scenefile.load(example, overrides={"grains.count": 300, "simulation.duration": 2.0})
-            result = driver.execute(scene, path, threads=threads, quiet=quiet, wall_limit=seconds, force=True)
-        except SceneError as exc:
-            if not quiet:
-                print(f"demo: {example.name} cannot run here ({exc}); using a vibrated box", file=sys.stderr)
-    if result is None:
-        result = driver.execute(scenefile.load(DEMO_FALLBACK), path, threads=threads, quiet=quiet,
-                                wall_limit=seconds, force=True)
+    # The thesis' scene, shipped with the package, with fewer grains so that it runs in
+    # seconds: the vane in the vibrated cone-based cylinder.
+    example = scenefile.EXAMPLES_DIR / "vane.toml"
+    scene = scenefile.load(example, overrides={"grains.count": 300, "simulation.duration": 2.0})
+    if not quiet:
+        print(f"demo: {example.name} (the vane in the vibrated cone-based cylinder), 300 grains, 2 s", file=sys.stderr)
+    result = driver.execute(scene, path, threads=threads, quiet=quiet, wall_limit=seconds, force=True)
     if result.status == "diverged":
         return _report(result)
     text = _analyze(path, os.path.join(out, "plots"))
@@ -213,7 +181,7 @@ def _demo(out: str, seconds: float, threads: int | None, quiet: bool) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    from granrust import driver, runfile
+    from granrust import driver, runfile, scenefile
     from granrust.errors import SceneError, SimulationDiverged
 
     try:
@@ -235,6 +203,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _demo(args.out, args.seconds, args.threads, args.quiet)
         if args.verb == "accuracy":
             return _accuracy(args)
+        if args.verb == "examples":
+            for name in scenefile.examples():
+                first = (scenefile.EXAMPLES_DIR / f"{name}.toml").read_text().splitlines()[0].lstrip("# ")
+                print(f"{name:20s} {first}")
+            return EXIT_OK
     except SceneError as exc:
         print(f"granrust {args.verb}: {exc}", file=sys.stderr)
         return EXIT_SCENE

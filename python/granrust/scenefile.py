@@ -211,10 +211,32 @@ class Scene:
         return json.dumps(self.resolved, sort_keys=True)
 
 
+#: The example scenes shipped with the package, one per thesis set-up.
+EXAMPLES_DIR = Path(__file__).resolve().parent / "examples"
+
+
+def examples() -> list[str]:
+    """Names of the example scenes shipped with the package (``granrust run NAME``)."""
+    return sorted(p.stem for p in EXAMPLES_DIR.glob("*.toml"))
+
+
+def example_path(name: str) -> Path | None:
+    """The shipped example scene called ``name`` (with or without ``.toml``), if any."""
+    path = EXAMPLES_DIR / (name if name.endswith(".toml") else f"{name}.toml")
+    return path if "/" not in name and path.is_file() else None
+
+
 def load(source: str | Path | Mapping, *, overrides: Mapping[str, Any] | None = None) -> Scene:
-    """Parse and validate a scene: a path to a ``.toml`` file, TOML text, or an already
-    parsed mapping. ``overrides`` maps dotted keys to values replacing those of the file
-    (``{"simulation.duration": 0.1, "grains.count": 300}``), validated like the file."""
+    """Parse and validate a scene: a path to a ``.toml`` file, the name of a shipped example
+    (:func:`examples`; a file of that name in the working directory comes first), TOML
+    text, or an already parsed mapping. ``overrides`` maps dotted keys to values replacing
+    those of the file (``{"simulation.duration": 0.1, "grains.count": 300}``), validated
+    like the file."""
+    if isinstance(source, str) and "\n" not in source and not Path(source).exists():
+        if example_path(source) is None and "=" not in source:
+            raise SceneError(f"no scene file {source!r}, and no shipped example of that name "
+                             f"(examples: {', '.join(examples())})")
+        source = example_path(source) or source
     path = None
     if isinstance(source, Mapping):
         data = copy.deepcopy(dict(source))
