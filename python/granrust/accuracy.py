@@ -227,9 +227,11 @@ def accuracy(scene: Any, *, fractions: Sequence[float] = FRACTIONS, warmup: floa
 
 def _rung_system(base: System, dt: float, convention: str) -> System | None:
     """The built scene, from its initial state, with step ``dt`` and ``convention`` and
-    the energy balance tracked; None above the stability bound."""
+    the energy balance and the collective rotation tracked (the kernel's trackers leave
+    the trajectory as it is); None above the stability bound."""
     try:
-        return dataclasses.replace(base, dt=dt, convention=convention, edge_correction=None, track_energy=True)
+        return dataclasses.replace(base, dt=dt, convention=convention, edge_correction=None, track_energy=True,
+                                   track_collective=True)
     except SceneError as exc:
         if "stability bound" in str(exc):
             return None
@@ -252,7 +254,7 @@ def _run_rung(s: System, convention: str, fraction: float, warmup: float, window
         series["kinetic_energy"].append(float(s.kinetic_energy()[0]))
         series["bed_height"].append(float(s.position[:, 2].mean() - z0))
         series["coordination"].append(2.0 * s.contact_count() / s.n)
-        omega_c.append(_omega_c(s, v))
+        omega_c.append(float(s.observe("collective_rotation")["omega_c"]))
         if s.bodies:
             vane.append(float(s.observe("vane")["omega"]))
         max_speed = max(max_speed, float(np.linalg.norm(v, axis=1).max()))
@@ -274,14 +276,6 @@ def _run_rung(s: System, convention: str, fraction: float, warmup: float, window
 def _mean_and_error(values: np.ndarray) -> tuple[float, float]:
     blocks = [b.mean() for b in np.array_split(values, BLOCKS)]
     return float(values.mean()), float(np.std(blocks, ddof=1) / math.sqrt(BLOCKS))
-
-
-def _omega_c(s: System, v: np.ndarray) -> float:
-    """Omega_c of eq. 3.1 about the scene's axis: sum_i (r_i x v_i)_z / sum_i r_i^2 over
-    the grains' horizontal distances from the axis."""
-    x = s.position[:, :2] - np.asarray(s.axis, dtype=float)
-    r2 = (x**2).sum(axis=1)
-    return float((x[:, 0] * v[:, 1] - x[:, 1] * v[:, 0]).sum() / r2.sum()) if r2.sum() > 0 else 0.0
 
 
 def _contact_types(s: System) -> list[tuple[str, ContactParams, float, float]]:

@@ -132,12 +132,11 @@ fn evaluate<T: Tangential, const ENERGY: bool, const PERIODIC: bool, const EDGE:
         let near = sum + reach;
         if !EDGE || dist2 >= near * near {
             // Separated: the contact's history ends (written only if there was one).
-            if *history != ContactHistory::default() {
+            if touched {
                 *history = ContactHistory::default();
             }
             return None;
         }
-        history.shear = Vec3::zeros();
     }
     let dist = dist2.sqrt();
     let delta = sum - dist;

@@ -63,7 +63,7 @@ impl Tangential for MindlinHistory {
     ) -> Vec3 {
         rotate_into_tangent_plane(shear, normal);
         *shear += vt * dt;
-        coulomb_cap(p, shear, vt, poly, meff, normal_force)
+        coulomb_cap(p, shear, vt, poly, meff, normal_force, 1.0)
     }
 }
 
@@ -126,19 +126,13 @@ fn legacy_force<const WALL: bool>(
         let ft = -vt * (meff * p.gamma_t * poly);
         return if ft.norm_squared() > (p.mu * normal_force).powi(2) { Vec3::zeros() } else { ft };
     }
-    let reset_scale = if WALL { poly } else { 1.0 };
-    coulomb_cap_scaled(p, shear, vt, poly, meff, normal_force, reset_scale)
+    coulomb_cap(p, shear, vt, poly, meff, normal_force, if WALL { poly } else { 1.0 })
 }
 
-/// Spring + damping force, capped at `mu |F_n|` with the spring reset to the capped force.
+/// Spring + damping force, capped at `mu |F_n|` with the spring reset to the capped force
+/// (times `reset_scale`: 1 but for LAMMPS' walls, see [`MindlinLegacy`]).
 #[inline(always)]
-fn coulomb_cap(p: &ContactParams, shear: &mut Vec3, vt: &Vec3, poly: f64, meff: f64, normal_force: f64) -> Vec3 {
-    coulomb_cap_scaled(p, shear, vt, poly, meff, normal_force, 1.0)
-}
-
-/// [`coulomb_cap`] with the reset spring multiplied by `reset_scale` (1 but for LAMMPS' walls).
-#[inline(always)]
-fn coulomb_cap_scaled(p: &ContactParams, shear: &mut Vec3, vt: &Vec3, poly: f64, meff: f64, normal_force: f64, reset_scale: f64) -> Vec3 {
+fn coulomb_cap(p: &ContactParams, shear: &mut Vec3, vt: &Vec3, poly: f64, meff: f64, normal_force: f64, reset_scale: f64) -> Vec3 {
     let damping = vt * (meff * p.gamma_t);
     let mut ft = -(*shear * p.kt + damping) * poly;
     let cap = p.mu * normal_force.abs();

@@ -179,14 +179,11 @@ fn grain_contact<S: Surface, T: Tangential, const ENERGY: bool, const EDGE: bool
     let touching = matches!(found, Some((_, delta)) if delta > 0.0);
     let touched = history.touched();
     let Some((normal, delta)) = found else {
-        if *history != ContactHistory::default() {
+        if touched {
             *history = ContactHistory::default();
         }
         return None;
     };
-    if !touching {
-        history.shear = Vec3::zeros();
-    }
     let (kin, end, free, mass) = grains.kinematics::<ENERGY>(i, wall_velocity, rule);
     let edge = Edge { delta, vn: if EDGE { (kin.v_i - wall_velocity).dot(&normal) } else { 0.0 }, touched, dt: rule.dt };
     let mut out = if touching {
@@ -254,7 +251,7 @@ fn out_of_reach(far: Option<(&[f64], f64)>, i: usize, history: &mut ContactHisto
         return false;
     };
     let out = gap[i] > slack;
-    if out && *history != ContactHistory::default() {
+    if out && history.touched() {
         *history = ContactHistory::default();
     }
     out
