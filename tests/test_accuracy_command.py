@@ -123,8 +123,8 @@ def test_the_ladder_starts_from_a_run_files_checkpoint(tmp_path):
         accuracy.accuracy(tmp_path / "missing.h5")
 
 
-def runfile_positions(state: dict, n: int) -> np.ndarray:
+def runfile_positions(state, n: int) -> np.ndarray:
     """The grains' positions of a kernel snapshot (internal order, with tags), in tag order."""
     out = np.empty((n, 3))
-    out[np.asarray(state["tag"])] = np.asarray(state["position"])
+    out[state.tag] = state.position
     return out

@@ -126,9 +126,10 @@ def test_ctrl_c_writes_a_checkpoint_exits_130_and_resume_matches(tmp_path, scene
         assert np.array_equal(a.frames[field], values), ("frames", field)
     reference = runfile.read_checkpoint(runfile.checkpoint_path(ref))
     assert reference.step == second.step
-    assert second.state.keys() == reference.state.keys()
-    for key, values in reference.state.items():
-        assert np.array_equal(np.asarray(second.state[key]), np.asarray(values)), key
+    second_state, reference_state = second.state.to_arrays(), reference.state.to_arrays()
+    assert second_state.keys() == reference_state.keys()
+    for key, values in reference_state.items():
+        assert np.array_equal(np.asarray(second_state[key]), np.asarray(values)), key
 
 
 def test_analyze_and_demo(tmp_path, capsys):

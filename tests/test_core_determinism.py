@@ -69,7 +69,7 @@ def heap_runs() -> dict:
 
 def test_the_heap_splits_every_parallel_pass_unevenly(heap_runs):
     one = heap_runs[1]
-    pairs = len(one.snapshot()["pairs"])
+    pairs = len(one.snapshot().pairs)
     print(f"\nheap N={one.n}: listed pairs {pairs} ({pairs / PAIR_CHUNK:.2f} chunks), contacts "
           f"{one.contact_count()}, neighbour builds {one.neighbour_builds}")
     assert one.n > 2 * PARTICLE_MIN_LEN and one.n % PARTICLE_MIN_LEN != 0
@@ -141,3 +141,42 @@ def test_snapshot_restore_into_fresh_system_is_bitwise():
     assert b.step == a.step == 200
     assert_bitwise(state(a), state(b))
     assert a.elastic_energy() == b.elastic_energy()
+
+
+def test_a_pickled_or_rebuilt_snapshot_restores_bitwise():
+    """A snapshot travels as its arrays (pickle, for dask workers; ``from_arrays``, for run
+    files): restored from either, the run continues as from the snapshot itself."""
+    import pickle
+
+    from granrust import _core
+
+    a = sheared_packing("auto")
+    a.run(100)
+    snap = a.snapshot()
+    a.run(100)
+    for copy in (pickle.loads(pickle.dumps(snap)), _core.Snapshot.from_arrays(snap.to_arrays())):
+        assert np.array_equal(copy.shear, snap.shear) and len(copy.pairs) == len(snap.pairs) > 0
+        b = sheared_packing("auto")
+        b.restore(copy)
+        b.run(100)
+        assert_bitwise(state(a), state(b))
+
+
+def test_snapshot_from_bad_arrays_names_the_field():
+    from granrust import SceneError, _core
+
+    a = sheared_packing("auto")
+    arrays = a.snapshot().to_arrays()
+    for key, value, message in [("pairs", np.zeros((3, 3), dtype=np.uint32), r"pairs must be a uint32 \(P, 2\) array"),
+                                ("tag", np.zeros(3), r"tag must be a uint32 array"),
+                                ("lid", [1.0], r"lid must be None or 3 floats"),
+                                ("normal_force", np.zeros(1), r"1 normal forces .* shear vectors")]:
+        with pytest.raises(SceneError, match=message):
+            _core.Snapshot.from_arrays({**arrays, key: value})
+    del arrays["step"]
+    with pytest.raises(SceneError, match="checkpoint is missing 'step'"):
+        _core.Snapshot.from_arrays(arrays)
+    # the kernel checks that a snapshot fits the system it is loaded into
+    small = System(np.zeros((1, 3)), R, gravity=(0.0, 0.0, 0.0))
+    with pytest.raises(SceneError, match=r"checkpoint does not match the system: tag has \d+ entries for 1 particles"):
+        small.restore(a.snapshot())

@@ -53,10 +53,10 @@ def test_shear_histories_carry_over_the_drive_switch():
     assert np.array_equal(after, before)
 
 
-def floor_shear(state: dict) -> np.ndarray:
+def floor_shear(state) -> np.ndarray:
     """The floor's shear history of each grain, in tag order (a snapshot is in the kernel's order)."""
-    out = np.empty((len(state["tag"]), 3))
-    out[np.asarray(state["tag"])] = np.asarray(state["wall_shear"][0])
+    out = np.empty((len(state.tag), 3))
+    out[state.tag] = state.wall_shear[0]
     return out
 
 

@@ -389,7 +389,7 @@ def test_a_noise_drive_displacement_is_the_kernels_multisine(tmp_path):
     probe = System(np.zeros((1, 3)), 1e-3, walls=[PlaneWall(point=(0.0, 0.0, -1.0), normal=(0.0, 0.0, 1.0),
                                                             driven=True)], drive=motion,
                    domain=((-0.01, -0.01, -0.01), (0.01, 0.01, 0.01)), dt=1e-6)
-    phasor = probe.snapshot()["drive_phasor"]
+    phasor = probe.snapshot().drive_phasor
     phi = np.arctan2(phasor[:, 1], phasor[:, 0])
     m = motion.components
     w = 2 * math.pi * (200.0 + (np.arange(m) + 0.5) * 200.0 / m)

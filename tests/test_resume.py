@@ -80,8 +80,8 @@ def _assert_same(path: str, ref_path: str) -> None:
     ca, cb = (runfile.read_checkpoint(runfile.checkpoint_path(p)) for p in (path, ref_path))
     assert ca.status == cb.status == "complete" and ca.step == cb.step
     for k in STATE_KEYS:
-        assert np.array_equal(ca.state[k], cb.state[k]), k
-    for wa, wb in zip(ca.state["wall_shear"], cb.state["wall_shear"]):
+        assert np.array_equal(getattr(ca.state, k), getattr(cb.state, k)), k
+    for wa, wb in zip(ca.state.wall_shear, cb.state.wall_shear):
         assert np.array_equal(wa, wb)
 
 

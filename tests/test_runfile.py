@@ -47,45 +47,89 @@ frames = {{ interval = 1e-5 }}
 """
 
 
+def full_snapshot():
+    """A kernel snapshot with every field filled: pairs in contact, wall histories, a noise
+    drive's phasors, a lid and both trackers."""
+    from granrust import Lid, NoiseMotion, PlaneWall, System
+
+    rng = np.random.default_rng(3)
+    grid = np.array([[x, y, R] for x in range(4) for y in range(4)], dtype=float) * [2.05 * R, 2.05 * R, 1.0]
+    floor = PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), driven=True)
+    s = System(grid + rng.normal(scale=1e-5, size=grid.shape), R, walls=[floor],
+               drive=NoiseMotion(gamma=1.0, components=8), lid=Lid(height=3 * R, mass=0.01),
+               track_collective=True, track_energy=True, domain=((-0.01, -0.01, -0.01), (0.03, 0.03, 0.03)))
+    s.run(300)
+    return s.snapshot()
+
+
 def test_checkpoint_round_trip_is_exact(tmp_path):
     rng = np.random.default_rng(0)
-    state = {"position": rng.normal(size=(5, 3)), "tag": np.arange(5, dtype=np.uint32), "step": 12345,
-             "big": 2**63 + 5, "wall_shear": [rng.normal(size=(5, 3)), np.zeros((0, 3))], "none": None,
-             "flag": True, "name": "steel", "nested": {"a": 1.5, "b": (1, 2)}}
+    state = full_snapshot()
+    arrays = {"position": rng.normal(size=(5, 3)), "tag": np.arange(5, dtype=np.uint32), "step": 12345,
+              "big": 2**63 + 5, "wall_shear": [rng.normal(size=(5, 3)), np.zeros((0, 3))], "none": None,
+              "flag": True, "name": "steel", "nested": {"a": 1.5, "b": (1, 2)}}
     ck = runfile.Checkpoint(state=state, driver={"step": 12345, "next": {"vane": 12350}, "counts": {"vane": 7},
-                                                 "arrays": {"theta_acc": rng.normal(size=5)}},
+                                                 "arrays": arrays},
                             scene="[simulation]\n", resolved="{}", status="running")
     path = tmp_path / "run.h5.ckpt"
     runfile.write_checkpoint(path, ck)
     back = runfile.read_checkpoint(path)
     assert back.step == 12345 and back.status == "running" and back.driver["next"] == {"vane": 12350}
-    s = back.state
-    assert np.array_equal(s["position"], state["position"]) and s["tag"].dtype == np.uint32
+    # the kernel state: every field, with its type
+    got, want = back.state.to_arrays(), state.to_arrays()
+    assert list(got) == list(want)
+    assert len(want["pairs"]) > 0 and len(want["drive_phasor"]) == 8 and want["lid"] is not None
+    assert want["collective"] is not None and want["energy"] is not None and len(want["wall_shear"]) == 2
+    for key, value in want.items():
+        if isinstance(value, list) and value and isinstance(value[0], np.ndarray):
+            assert len(got[key]) == len(value) and all(np.array_equal(a, b) and a.dtype == b.dtype
+                                                       for a, b in zip(got[key], value)), key
+        elif isinstance(value, np.ndarray):
+            assert got[key].dtype == value.dtype and np.array_equal(got[key], value), key
+        else:
+            assert got[key] == value and type(got[key]) is type(value), key
+    # the nested values of the driver's arrays, stored exactly
+    s = back.driver["arrays"]
+    assert np.array_equal(s["position"], arrays["position"]) and s["tag"].dtype == np.uint32
     assert s["step"] == 12345 and isinstance(s["step"], int) and s["big"] == 2**63 + 5
-    assert len(s["wall_shear"]) == 2 and np.array_equal(s["wall_shear"][0], state["wall_shear"][0])
+    assert len(s["wall_shear"]) == 2 and np.array_equal(s["wall_shear"][0], arrays["wall_shear"][0])
     assert s["wall_shear"][1].shape == (0, 3)
     assert s["none"] is None and s["flag"] is True and s["name"] == "steel"
     assert s["nested"] == {"a": 1.5, "b": (1, 2)}
-    assert np.array_equal(back.driver["arrays"]["theta_acc"], ck.driver["arrays"]["theta_acc"])
+
+
+def test_a_damaged_checkpoint_state_names_the_file_and_the_field(tmp_path):
+    import h5py
+
+    path = tmp_path / "run.h5.ckpt"
+    runfile.write_checkpoint(path, runfile.Checkpoint(state=full_snapshot(), driver={"step": 1}, scene="",
+                                                      resolved="{}"))
+    with h5py.File(path, "a") as h5:
+        del h5["checkpoint/state/position"]
+        h5["checkpoint/state/position"] = np.zeros((16, 2))
+    with pytest.raises(runfile.RunFileError, match=r"run.h5.ckpt: position must have shape \(N, 3\), got \[16, 2\]"):
+        runfile.read_checkpoint(path)
 
 
 def test_a_failed_checkpoint_write_leaves_the_previous_one(tmp_path, monkeypatch):
     path = tmp_path / "run.h5.ckpt"
-    good = runfile.Checkpoint(state={"x": np.ones(3)}, driver={"step": 1}, scene="", resolved="{}")
+    state = full_snapshot()
+    good = runfile.Checkpoint(state=state, driver={"step": 1, "arrays": {"x": np.ones(3)}}, scene="", resolved="{}")
     runfile.write_checkpoint(path, good)
 
     def boom(*a, **k):
         raise RuntimeError("killed mid-write")
 
-    bad = runfile.Checkpoint(state={"x": np.full(3, 2.0), "y": object()}, driver={"step": 2}, scene="", resolved="{}")
+    bad = runfile.Checkpoint(state=state, driver={"step": 2, "arrays": {"x": np.full(3, 2.0), "y": object()}},
+                             scene="", resolved="{}")
     with pytest.raises(TypeError):
         runfile.write_checkpoint(path, bad)
     monkeypatch.setattr(runfile.os, "replace", boom)
     with pytest.raises(RuntimeError):
-        runfile.write_checkpoint(path, runfile.Checkpoint(state={"x": np.zeros(3)}, driver={"step": 3}, scene="",
-                                                          resolved="{}"))
+        runfile.write_checkpoint(path, runfile.Checkpoint(state=state, driver={"step": 3, "arrays": {"x": np.zeros(3)}},
+                                                          scene="", resolved="{}"))
     back = runfile.read_checkpoint(path)
-    assert back.step == 1 and np.array_equal(back.state["x"], np.ones(3))
+    assert back.step == 1 and np.array_equal(back.driver["arrays"]["x"], np.ones(3))
 
 
 def test_reader_truncates_to_the_samples_present_in_every_field(tmp_path):

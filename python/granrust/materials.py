@@ -56,14 +56,14 @@ class ContactParams:
     alpha_n: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ROW:
-            value = getattr(self, name)
-            if not math.isfinite(value) or value < 0 or (name == "kn" and value == 0):
-                bound = "> 0" if name == "kn" else ">= 0"
-                raise SceneError(f"invalid value {name} = {value}: must be finite and {bound}")
+        self.to_core()  # the kernel's range checks (ContactParams::validate), naming the field
         if self.gamma_n > 0 and self.alpha_n > 0:
             raise SceneError(f"gamma_n = {self.gamma_n:g} and alpha_n = {self.alpha_n:g}: a contact has one normal "
                              "damping law, the thesis' (gamma_n) or LAMMPS' tsuji (alpha_n)")
+
+    def to_core(self, clip_attraction: bool = False) -> "_core.Contact":
+        """The binding's contact spec (``clip_attraction``: the System's)."""
+        return _core.Contact(*map(float, self.row()), clip_attraction=bool(clip_attraction))
 
     @property
     def damping(self) -> str:

@@ -27,7 +27,7 @@ that fails to start is removed.
 
 The checkpoint is a separate HDF5 file ``RUN.h5.ckpt``, written to ``RUN.h5.ckpt.tmp``,
 fsync'ed and moved over the previous one with ``os.replace``: it is always either the old or
-the new checkpoint, never a mixture. It holds the kernel's ``System.snapshot()``, the
+the new checkpoint, never a mixture. It holds the arrays of the kernel's ``System.snapshot()`` (``Snapshot.to_arrays()``), the
 driver's state (next sample step and number of samples of every channel) and the
 scene; it is written only after the samples it counts have been flushed to
 ``RUN.h5``. ``resume`` rewrites ``RUN.h5`` truncated to those counts (under a temporary
@@ -485,10 +485,11 @@ def _get(node: Any) -> Any:
 
 @dataclass
 class Checkpoint:
-    """A checkpoint: kernel ``state`` (System.snapshot()), ``driver`` state, the scene and
-    the run ``status`` ("running", "complete", "interrupted")."""
+    """A checkpoint: kernel ``state`` (System.snapshot(), a :class:`granrust._core.Snapshot`),
+    ``driver`` state, the scene and the run ``status`` ("running", "complete",
+    "interrupted")."""
 
-    state: dict
+    state: Any
     driver: dict
     scene: str
     resolved: str
@@ -511,7 +512,7 @@ def write_checkpoint(path: str | os.PathLike, ckpt: Checkpoint) -> None:
         g.attrs["resolved"] = ckpt.resolved
         g.attrs["status"] = ckpt.status
         g.attrs["driver"] = json.dumps({k: v for k, v in ckpt.driver.items() if k != "arrays"}, sort_keys=True)
-        _put(g, "state", ckpt.state)
+        _put(g, "state", ckpt.state.to_arrays())
         _put(g, "driver_arrays", ckpt.driver.get("arrays", {}))
     with io.open(tmp, "rb") as f:
         os.fsync(f.fileno())
@@ -528,8 +529,20 @@ def read_checkpoint(path: str | os.PathLike) -> Checkpoint | None:
         g = h5["checkpoint"]
         driver = json.loads(g.attrs["driver"])
         driver["arrays"] = _get(g["driver_arrays"])
-        return Checkpoint(state=_get(g["state"]), driver=driver, scene=_text(g.attrs["scene"]),
+        state = _snapshot(path, _get(g["state"]))
+        return Checkpoint(state=state, driver=driver, scene=_text(g.attrs["scene"]),
                           resolved=_text(g.attrs["resolved"]), status=_text(g.attrs["status"]))
+
+
+def _snapshot(path: str | os.PathLike, arrays: dict) -> Any:
+    """The kernel snapshot stored as ``arrays`` in the checkpoint ``path``; a field of the
+    wrong type or shape is a :class:`RunFileError` naming the file and the field."""
+    from granrust import _core
+
+    try:
+        return _core.Snapshot.from_arrays(arrays)
+    except ValueError as exc:
+        raise RunFileError(f"checkpoint {os.fspath(path)}: {exc}") from None
 
 
 def _text(v: Any) -> str:

@@ -1,13 +1,16 @@
 """Building and stepping a DEM system from numpy arrays.
 
-The physics is in the Rust kernel (``granrust._core``); this module validates Python-side
-input, fills in the thesis defaults and converts to the kernel's plain types.
+The physics is in the Rust kernel (``granrust._core``); this module fills in the thesis
+defaults, checks what only Python knows (the dataclasses' own fields) and converts its
+dataclasses to the binding's typed specs (``_core.Wall``, ``_core.Drive``, ``_core.Clump``,
+``_core.Lid``, ``_core.Tracking``, ``_core.Grains``, ``_core.Domain``), which the kernel
+checks.
 """
 from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Mapping, Sequence, Union
 
 import numpy as np
@@ -38,8 +41,10 @@ class SineMotion:
     def gamma(self) -> float:
         return self.amplitude * (2 * math.pi * self.frequency) ** 2 / STANDARD_GRAVITY
 
-    def to_dict(self) -> dict:
-        return {"kind": "sine", **asdict(self)}
+    def to_core(self) -> _core.Drive:
+        """The binding's drive spec."""
+        return _core.Drive.sine(float(self.amplitude), float(self.frequency), float(self.phase),
+                                tuple(map(float, self.direction)))
 
     def at(self, t: float) -> tuple[float, float]:
         """Displacement and velocity along ``direction`` at time ``t``."""
@@ -64,8 +69,10 @@ class NoiseMotion:
     components: int = 4096
     direction: tuple[float, float, float] = (0.0, 0.0, 1.0)
 
-    def to_dict(self) -> dict:
-        return {"kind": "noise", **asdict(self), "g": STANDARD_GRAVITY}
+    def to_core(self) -> _core.Drive:
+        """The binding's drive spec."""
+        return _core.Drive.noise(float(self.gamma), tuple(map(float, self.band)), int(self.components),
+                                 int(self.seed), tuple(map(float, self.direction)), STANDARD_GRAVITY)
 
 
 Motion = Union[SineMotion, NoiseMotion]
@@ -85,10 +92,9 @@ class _Wall:
     driven: bool = False
 
     def _common(self, clip_attraction: bool) -> dict:
-        if self.arm not in ("contact", "surface"):
-            raise SceneError(f"arm = {self.arm!r}: expected 'contact' or 'surface'")
-        return {**asdict(self.params), "tangential": self.tangential, "arm": self.arm,
-                "clip_attraction": clip_attraction, "driven": bool(self.driven)}
+        """The keyword arguments every ``_core.Wall`` constructor takes (the binding checks ``arm``)."""
+        return {"contact": self.params.to_core(clip_attraction), "tangential": bool(self.tangential),
+                "arm": str(self.arm), "driven": bool(self.driven)}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -98,9 +104,9 @@ class PlaneWall(_Wall):
     point: tuple[float, float, float]
     normal: tuple[float, float, float]
 
-    def to_dict(self, clip_attraction: bool) -> dict:
-        return {"kind": "plane", "point": tuple(map(float, self.point)),
-                "normal": tuple(map(float, self.normal)), **self._common(clip_attraction)}
+    def to_core(self, clip_attraction: bool) -> _core.Wall:
+        return _core.Wall.plane(tuple(map(float, self.point)), tuple(map(float, self.normal)),
+                                **self._common(clip_attraction))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -110,9 +116,8 @@ class CylinderWall(_Wall):
     radius: float
     axis: tuple[float, float] = (0.0, 0.0)
 
-    def to_dict(self, clip_attraction: bool) -> dict:
-        return {"kind": "cylinder", "radius": float(self.radius), "axis": tuple(map(float, self.axis)),
-                **self._common(clip_attraction)}
+    def to_core(self, clip_attraction: bool) -> _core.Wall:
+        return _core.Wall.cylinder(float(self.radius), tuple(map(float, self.axis)), **self._common(clip_attraction))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -124,9 +129,8 @@ class ConeWall(_Wall):
     apex: tuple[float, float, float]
     slope: float
 
-    def to_dict(self, clip_attraction: bool) -> dict:
-        return {"kind": "cone", "apex": tuple(map(float, self.apex)), "slope": float(self.slope),
-                **self._common(clip_attraction)}
+    def to_core(self, clip_attraction: bool) -> _core.Wall:
+        return _core.Wall.cone(tuple(map(float, self.apex)), float(self.slope), **self._common(clip_attraction))
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -146,10 +150,10 @@ class MeshWall(_Wall):
         vertices, triangles = read_stl(path)
         return cls(vertices=vertices * scale, triangles=triangles, **kwargs)
 
-    def to_dict(self, clip_attraction: bool) -> dict:
+    def to_core(self, clip_attraction: bool) -> _core.Wall:
         v = np.ascontiguousarray(self.vertices, dtype=np.float64)
         t = np.ascontiguousarray(self.triangles, dtype=np.int64)
-        return {"kind": "mesh", "vertices": v, "triangles": t, **self._common(clip_attraction)}
+        return _core.Wall.mesh(v, t, **self._common(clip_attraction))
 
 
 Wall = Union[PlaneWall, CylinderWall, ConeWall, MeshWall]
@@ -311,6 +315,10 @@ class Lid:
     def wall(self) -> "PlaneWall":
         return PlaneWall(point=(0.0, 0.0, self.height), normal=(0.0, 0.0, -1.0), params=self.params)
 
+    def to_core(self, clip_attraction: bool) -> _core.Lid:
+        """The binding's lid spec (the kernel checks the mass and the plane)."""
+        return _core.Lid(self.wall().to_core(clip_attraction), float(self.mass))
+
 
 Contacts = Union[ContactParams, Mapping[tuple[int, int], ContactParams]]
 
@@ -328,7 +336,7 @@ def _unit(direction: Sequence[float]) -> np.ndarray:
 def drive_start(motion: Motion) -> float:
     """Displacement of a drive at t = 0 along its direction: the kernel's value (for noise,
     its multisine with the seeded phases)."""
-    return float(np.dot(_core.drive_start(motion.to_dict())[0], _unit(motion.direction)))
+    return float(np.dot(_core.drive_start(motion.to_core())[0], _unit(motion.direction)))
 
 
 def _vectors(name: str, value: object, n: int, default: float = 0.0) -> np.ndarray:
@@ -456,19 +464,19 @@ class System:
             pos, _vectors("velocities", self.velocities, n), _vectors("omegas", self.omegas, n),
             radii, masses, species, table)
         _check_drive(self.drive, self.walls)
-        walls = list(self.walls) + ([self.lid.wall()] if self.lid is not None else [])
-        lid = (len(walls) - 1, float(self.lid.mass)) if self.lid is not None else None
-        bodies = [{"members": list(range(start, start + v.n_long * v.n_high)), "centre": tuple(map(float, v.centre)),
-                   "omega": float(v.omega), "torque": float(v.torque)}
+        clip = self.clip_attraction
+        bodies = [_core.Clump(list(range(start, start + v.n_long * v.n_high)), tuple(map(float, v.centre)),
+                              float(v.omega), float(v.torque))
                   for v, start in zip(self.bodies, self._body_starts)]
-        track = self._tracking(self.axis, self.track_collective, self.track_energy, self.track_walls)
         self._n_grains = n
         self._built_angles = [float(v.angle) for v in self.bodies]
         self._core = _core.System(
-            pos, vel, omg, radii, masses, species, table, self.clip_attraction,
-            [w.to_dict(self.clip_attraction) for w in walls], None if self.drive is None else self.drive.to_dict(),
-            bodies, lid, track,
-            tuple(map(float, self.gravity)), lo, hi, tuple(map(bool, self.periodic)), self.resolved_dt,
+            _core.Grains(pos, vel, omg, radii, masses, species), table,
+            _core.Domain(lo, hi, tuple(map(bool, self.periodic))), tuple(map(float, self.gravity)), self.resolved_dt,
+            clip_attraction=clip, walls=[w.to_core(clip) for w in self.walls],
+            drive=None if self.drive is None else self.drive.to_core(), bodies=bodies,
+            lid=None if self.lid is None else self.lid.to_core(clip),
+            tracking=self._tracking(self.axis, self.track_collective, self.track_energy, self.track_walls),
             skin=self.skin, threads=self.threads, max_initial_overlap=self.max_initial_overlap,
             rebuild_every_step=self.rebuild == "always", lammps_legacy=self.convention == "lammps",
             edge_correction=self.convention == "granrust" if self.edge_correction is None else bool(self.edge_correction),
@@ -650,14 +658,14 @@ class System:
         walls = [dataclasses.replace(w, driven=i in driven) for i, w in enumerate(self.walls)]
         _check_drive(drive, walls)
         flags = [w.driven for w in walls] + ([False] if self.lid is not None else [])
-        self._core.set_drive(None if drive is None else drive.to_dict(), flags)
+        self._core.set_drive(None if drive is None else drive.to_core(), flags)
         self.walls, self.drive = walls, drive
 
     def add_lid(self, lid: Lid) -> None:
         """Put ``lid`` on the grains (its plane becomes the last wall)."""
         if self.lid is not None:
             raise SceneError("add_lid: the system has a lid already")
-        self._core.add_lid(lid.wall().to_dict(self.clip_attraction), float(lid.mass))
+        self._core.add_lid(lid.to_core(self.clip_attraction))
         self.lid = lid
 
     def remove_lid(self) -> None:
@@ -668,7 +676,7 @@ class System:
         """Add a wall of the container (before any lid); ``wall.driven`` needs the drive."""
         if wall.driven and self.drive is None:
             raise SceneError("add_wall: the wall is driven, but the System has no drive (set_drive first)")
-        self._core.add_wall(wall.to_dict(self.clip_attraction))
+        self._core.add_wall(wall.to_core(self.clip_attraction))
         self.walls = [*self.walls, wall]
 
     def set_vane_torque(self, torque: float, body: int = 0) -> None:
@@ -689,13 +697,12 @@ class System:
         self.track_walls = list(track_walls)
 
     @staticmethod
-    def _tracking(axis: tuple[float, float], collective: bool, energy: bool, walls: Sequence[int]) -> dict:
-        return {"collective_axis": tuple(map(float, axis)) if collective else None, "energy": bool(energy),
-                "walls": [int(w) for w in walls]}
+    def _tracking(axis: tuple[float, float], collective: bool, energy: bool, walls: Sequence[int]) -> _core.Tracking:
+        return _core.Tracking(tuple(map(float, axis)) if collective else None, bool(energy), [int(w) for w in walls])
 
     def set_domain(self, domain: tuple[Sequence[float], Sequence[float]]) -> None:
         lo, hi = (tuple(map(float, b)) for b in domain)
-        self._core.set_domain(lo, hi, tuple(map(bool, self.periodic)))
+        self._core.set_domain(_core.Domain(lo, hi, tuple(map(bool, self.periodic))))
         self.domain = (lo, hi)
 
     def translate(self, shift: Sequence[float]) -> None:
@@ -722,15 +729,16 @@ class System:
         if self.lid is not None:
             self.lid = dataclasses.replace(self.lid, height=float(self.observe("lid")["z"]))
 
-    def snapshot(self) -> dict:
-        """The full dynamical state (a checkpoint) as a dict of numpy arrays."""
+    def snapshot(self) -> _core.Snapshot:
+        """The full dynamical state (a checkpoint): a :class:`granrust._core.Snapshot`, whose
+        attributes are numpy arrays and whose ``to_arrays()`` is what a run file stores."""
         return self._core.snapshot()
 
-    def restore(self, state: dict) -> None:
+    def restore(self, state: _core.Snapshot) -> None:
         """Continue from a :meth:`snapshot` of a system built from the same input."""
         self._core.restore(state)
 
-    def start_from(self, state: dict, time: float) -> None:
+    def start_from(self, state: _core.Snapshot, time: float) -> None:
         """Start a new run from a :meth:`snapshot` of a system with the same walls and
         bodies, at ``time``: its grains (with the forces of their last step), contact
         histories, bodies and drive phases, at this system's time step and rules; the

@@ -1,18 +1,23 @@
 //! PyO3 bindings of dem-core, exposed as `granrust._core`. This crate only converts
-//! arrays, dictionaries and errors; the physics lives in dem-core.
+//! typed specs (`specs`), snapshots (`snapshot`), arrays and errors; the physics and its
+//! checks live in dem-core.
 
 mod convert;
 mod errors;
 mod observe;
+mod snapshot;
+mod specs;
 
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::PyDict;
 
-use dem_core::{Convention, Domain, RebuildPolicy, System, SystemConfig, Vec3};
+use dem_core::{Convention, RebuildPolicy, System, SystemConfig, Vec3, Wall};
 
-use convert::{clump_from_dict, drive_from_dict, mesh_from_arrays, pair_table, tracking_from_dict, snapshot_from_dict, snapshot_to_dict, vec3_rows, vectors_to_array, wall_from_dict};
+use convert::{mesh_from_arrays, pair_table, vec3_rows, vectors_to_array};
 use errors::to_py;
+use snapshot::PySnapshot;
+use specs::{drive_of, tracking_of, PyClump, PyContact, PyDomain, PyDrive, PyGrains, PyLid, PyTracking, PyWall};
 
 type Array1<'py> = Bound<'py, PyArray1<f64>>;
 
@@ -27,27 +32,23 @@ struct PySystem {
 
 #[pymethods]
 impl PySystem {
+    /// A system of `grains` in `domain` with the contact table `pair_params` (S, S, 6) of
+    /// (kn, kt, gamma_n, gamma_t, mu, alpha_n) per species pair; `drive` moves the walls
+    /// made with `driven=True`; a `lid` becomes the last wall.
     #[new]
-    #[pyo3(signature = (position, velocity, omega, radius, mass, species, pair_params, clip_attraction, walls, drive, bodies, lid, track, gravity, lo, hi, periodic, dt, skin=None, threads=0, max_initial_overlap=dem_core::DEFAULT_MAX_INITIAL_OVERLAP, rebuild_every_step=false, start_time=0.0, lammps_legacy=false, edge_correction=true))]
+    #[pyo3(signature = (grains, pair_params, domain, gravity, dt, *, clip_attraction=false, walls=Vec::new(), drive=None, bodies=Vec::new(), lid=None, tracking=None, skin=None, threads=0, max_initial_overlap=dem_core::DEFAULT_MAX_INITIAL_OVERLAP, rebuild_every_step=false, start_time=0.0, lammps_legacy=false, edge_correction=true))]
     fn new(
-        position: PyReadonlyArray2<'_, f64>,
-        velocity: PyReadonlyArray2<'_, f64>,
-        omega: PyReadonlyArray2<'_, f64>,
-        radius: PyReadonlyArray1<'_, f64>,
-        mass: PyReadonlyArray1<'_, f64>,
-        species: PyReadonlyArray1<'_, i64>,
+        grains: PyRef<'_, PyGrains>,
         pair_params: numpy::PyReadonlyArray3<'_, f64>,
-        clip_attraction: bool,
-        walls: &Bound<'_, PyList>,
-        drive: &Bound<'_, PyAny>,
-        bodies: &Bound<'_, PyList>,
-        lid: Option<(usize, f64)>,
-        track: &Bound<'_, PyAny>,
+        domain: PyRef<'_, PyDomain>,
         gravity: [f64; 3],
-        lo: [f64; 3],
-        hi: [f64; 3],
-        periodic: [bool; 3],
         dt: f64,
+        clip_attraction: bool,
+        walls: Vec<PyRef<'_, PyWall>>,
+        drive: Option<PyRef<'_, PyDrive>>,
+        bodies: Vec<PyRef<'_, PyClump>>,
+        lid: Option<PyRef<'_, PyLid>>,
+        tracking: Option<PyRef<'_, PyTracking>>,
         skin: Option<f64>,
         threads: usize,
         max_initial_overlap: f64,
@@ -56,30 +57,26 @@ impl PySystem {
         lammps_legacy: bool,
         edge_correction: bool,
     ) -> PyResult<Self> {
-        let species: Vec<u16> = species
-            .as_array()
-            .iter()
-            .enumerate()
-            .map(|(i, &s)| {
-                u16::try_from(s).map_err(|_| errors::scene_error(&format!("invalid value species[{i}] = {s}: must be a non-negative species index")))
-            })
-            .collect::<PyResult<_>>()?;
-        let walls = walls.iter().enumerate().map(|(w, d)| wall_from_dict(w, &d)).collect::<PyResult<Vec<_>>>()?;
+        let mut walls: Vec<Wall> = walls.iter().map(|w| w.inner.clone()).collect();
+        let lid = lid.map(|l| {
+            walls.push(l.wall.clone());
+            (walls.len() - 1, l.mass)
+        });
         let cfg = SystemConfig {
-            position: vec3_rows("position", &position)?,
-            velocity: vec3_rows("velocity", &velocity)?,
-            omega: vec3_rows("omega", &omega)?,
-            radius: radius.as_array().to_vec(),
-            mass: mass.as_array().to_vec(),
-            species,
+            position: grains.position.clone(),
+            velocity: grains.velocity.clone(),
+            omega: grains.omega.clone(),
+            radius: grains.radius.clone(),
+            mass: grains.mass.clone(),
+            species: grains.species.clone(),
             table: pair_table(&pair_params, clip_attraction)?,
             walls,
-            drive: drive_from_dict(drive, dt, start_time)?,
-            clumps: bodies.iter().enumerate().map(|(b, d)| clump_from_dict(b, &d)).collect::<PyResult<_>>()?,
+            drive: drive_of(drive, dt, start_time),
+            clumps: bodies.iter().map(|b| b.inner.clone()).collect(),
             lid,
-            tracking: tracking_from_dict(track)?,
+            tracking: tracking_of(tracking),
             gravity: Vec3::from(gravity),
-            domain: Domain { lo: Vec3::from(lo), hi: Vec3::from(hi), periodic },
+            domain: domain.inner,
             dt,
             skin,
             threads,
@@ -230,29 +227,27 @@ impl PySystem {
         self.inner.contact_count()
     }
 
-    /// The full state as a dict of numpy arrays (a checkpoint).
-    fn snapshot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        snapshot_to_dict(py, &self.inner.snapshot())
+    /// The full dynamical state (a checkpoint).
+    fn snapshot(&self) -> PySnapshot {
+        PySnapshot { inner: self.inner.snapshot() }
     }
-    /// Load a dict made by `snapshot()` of a system built from the same configuration.
-    fn restore(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
-        let s = snapshot_from_dict(state)?;
-        self.inner.restore(&s).map_err(to_py)
+    /// Load a `snapshot()` of a system built from the same configuration.
+    fn restore(&mut self, snapshot: PyRef<'_, PySnapshot>) -> PyResult<()> {
+        self.inner.restore(&snapshot.inner).map_err(to_py)
     }
-    /// Switch the drive (a dict as for the constructor, or None) on the walls flagged in `driven`.
-    fn set_drive(&mut self, drive: &Bound<'_, PyAny>, driven: Vec<bool>) -> PyResult<()> {
-        let drive = drive_from_dict(drive, self.inner.dt(), self.inner.time())?;
+    /// Switch the drive on (or off, None) on the walls flagged in `driven`.
+    #[pyo3(signature = (drive, driven))]
+    fn set_drive(&mut self, drive: Option<PyRef<'_, PyDrive>>, driven: Vec<bool>) -> PyResult<()> {
+        let drive = drive_of(drive, self.inner.dt(), self.inner.time());
         self.inner.set_drive(drive, &driven).map_err(to_py)
     }
-    /// Put a lid on: its plane (a wall dict) becomes the last wall.
-    fn add_lid(&mut self, wall: &Bound<'_, PyAny>, mass: f64) -> PyResult<()> {
-        let index = self.inner.walls().len();
-        self.inner.add_lid(wall_from_dict(index, wall)?, mass).map_err(to_py)
+    /// Put a lid on: its plane becomes the last wall.
+    fn add_lid(&mut self, lid: PyRef<'_, PyLid>) -> PyResult<()> {
+        self.inner.add_lid(lid.wall.clone(), lid.mass).map_err(to_py)
     }
-    /// Add a container wall (a wall dict) before any lid.
-    fn add_wall(&mut self, wall: &Bound<'_, PyAny>) -> PyResult<()> {
-        let index = self.inner.walls().len();
-        self.inner.add_wall(wall_from_dict(index, wall)?).map_err(to_py)
+    /// Add a container wall before any lid.
+    fn add_wall(&mut self, wall: PyRef<'_, PyWall>) -> PyResult<()> {
+        self.inner.add_wall(wall.inner.clone()).map_err(to_py)
     }
     fn set_applied_torque(&mut self, body: usize, torque: f64) -> PyResult<()> {
         self.inner.set_applied_torque(body, torque).map_err(to_py)
@@ -260,12 +255,12 @@ impl PySystem {
     fn remove_lid(&mut self) -> PyResult<()> {
         self.inner.remove_lid().map_err(to_py)
     }
-    /// Start the accumulating observables of `track` (a dict as for the constructor) now.
-    fn set_tracking(&mut self, track: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.set_tracking(&tracking_from_dict(track)?).map_err(to_py)
+    /// Start the accumulating observables of `tracking` now (those running before stop).
+    fn set_tracking(&mut self, tracking: PyRef<'_, PyTracking>) -> PyResult<()> {
+        self.inner.set_tracking(&tracking.inner).map_err(to_py)
     }
-    fn set_domain(&mut self, lo: [f64; 3], hi: [f64; 3], periodic: [bool; 3]) -> PyResult<()> {
-        self.inner.set_domain(Domain { lo: Vec3::from(lo), hi: Vec3::from(hi), periodic }).map_err(to_py)
+    fn set_domain(&mut self, domain: PyRef<'_, PyDomain>) -> PyResult<()> {
+        self.inner.set_domain(domain.inner).map_err(to_py)
     }
     /// Count the time from `time` at step 0.
     fn restart_clock(&mut self, time: f64) {
@@ -276,9 +271,8 @@ impl PySystem {
     }
     /// Start from a `snapshot()` of a system with the same walls and bodies, at `time`
     /// (another time step or contact rules allowed; trackers start afresh).
-    fn start_from(&mut self, state: &Bound<'_, PyDict>, time: f64) -> PyResult<()> {
-        let s = snapshot_from_dict(state)?;
-        self.inner.start_from(&s, time).map_err(to_py)
+    fn start_from(&mut self, snapshot: PyRef<'_, PySnapshot>, time: f64) -> PyResult<()> {
+        self.inner.start_from(&snapshot.inner, time).map_err(to_py)
     }
 }
 
@@ -332,17 +326,26 @@ fn observables(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
     observe::registry_table(py)
 }
 
-/// Displacement and velocity at t = 0 of a drive given as a dict (the noise drive's
-/// multisine with its seeded phases), without building a system.
+/// Displacement and velocity at t = 0 of a drive (the noise drive's multisine with its
+/// seeded phases), without building a system.
 #[pyfunction]
-fn drive_start<'py>(py: Python<'py>, drive: &Bound<'py, PyAny>) -> PyResult<(Array1<'py>, Array1<'py>)> {
-    let (u, v) = drive_from_dict(drive, 1.0, 0.0)?.at(0.0);
+fn drive_start<'py>(py: Python<'py>, drive: PyRef<'py, PyDrive>) -> PyResult<(Array1<'py>, Array1<'py>)> {
+    let (u, v) = drive.to_kernel(1.0, 0.0).at(0.0);
     Ok((u.as_slice().to_vec().into_pyarray(py), v.as_slice().to_vec().into_pyarray(py)))
 }
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySystem>()?;
+    m.add_class::<PySnapshot>()?;
+    m.add_class::<PyContact>()?;
+    m.add_class::<PyWall>()?;
+    m.add_class::<PyDrive>()?;
+    m.add_class::<PyClump>()?;
+    m.add_class::<PyLid>()?;
+    m.add_class::<PyTracking>()?;
+    m.add_class::<PyGrains>()?;
+    m.add_class::<PyDomain>()?;
     m.add_function(wrap_pyfunction!(rayleigh_time, m)?)?;
     m.add_function(wrap_pyfunction!(stiffness_from_materials, m)?)?;
     m.add_function(wrap_pyfunction!(mesh_probe, m)?)?;
