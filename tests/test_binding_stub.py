@@ -11,28 +11,34 @@ from granrust import _core
 STUB = Path(granrust.__file__).with_name("_core.pyi")
 
 
-def _stub_names() -> tuple[set[str], set[str]]:
+def _stub_names() -> tuple[set[str], dict[str, set[str]]]:
+    """The module-level names of the stub, and the public members of each of its classes."""
     tree = ast.parse(STUB.read_text())
-    module, system = set(), set()
+    module, classes = set(), {}
     for node in tree.body:
         if isinstance(node, ast.FunctionDef):
             module.add(node.name)
         elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
             module.add(node.target.id)
-        elif isinstance(node, ast.ClassDef) and node.name == "System":
+        elif isinstance(node, ast.ClassDef):
+            module.add(node.name)
+            members = classes.setdefault(node.name, set())
             for item in node.body:
                 if isinstance(item, ast.FunctionDef) and not item.name.startswith("__"):
-                    system.add(item.name)
+                    members.add(item.name)
                 elif isinstance(item, ast.AnnAssign) and isinstance(item.target, ast.Name):
-                    system.add(item.target.id)
-    return module, system
+                    members.add(item.target.id)
+    return module, classes
 
 
 def test_stub_matches_the_compiled_module() -> None:
-    module, system = _stub_names()
+    module, classes = _stub_names()
     assert {n for n in module if not hasattr(_core, n)} == set()
-    runtime = {n for n in dir(_core.System) if not n.startswith("_")}
-    assert system == runtime
+    compiled = {n for n in dir(_core) if isinstance(getattr(_core, n), type) and not n.startswith("_")}
+    assert set(classes) == compiled
+    for name, members in classes.items():
+        runtime = {n for n in dir(getattr(_core, name)) if not n.startswith("_")}
+        assert members == runtime, name
 
 
 def test_stub_signatures_pass_mypy_stubtest() -> None:
@@ -42,8 +48,11 @@ def test_stub_signatures_pass_mypy_stubtest() -> None:
     import sys
     import tempfile
 
-    # Run away from the source tree (the installed module is what is checked; the cache lands there).
+    # Run away from the source tree (the cache lands there), on the granrust this test imports.
+    import os
+
+    env = {**os.environ, "PYTHONPATH": str(Path(granrust.__file__).resolve().parent.parent)}
     with tempfile.TemporaryDirectory() as here:
         result = subprocess.run([sys.executable, "-m", "mypy.stubtest", "granrust._core"], capture_output=True,
-                                text=True, cwd=here)
+                                text=True, cwd=here, env=env)
     assert result.returncode == 0, result.stdout + result.stderr

@@ -4,7 +4,8 @@ from typing import Any, final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["System", "rayleigh_time", "stiffness_from_materials", "mesh_probe", "observables", "drive_start", "__version__"]
+__all__ = ["System", "Snapshot", "Contact", "Wall", "Drive", "Clump", "Lid", "Tracking", "Grains", "Domain",
+           "rayleigh_time", "stiffness_from_materials", "mesh_probe", "observables", "drive_start", "__version__"]
 
 __version__: str
 
@@ -14,30 +15,114 @@ def mesh_probe(
     vertices: npt.NDArray[np.float64], triangles: npt.NDArray[np.int64], points: npt.NDArray[np.float64]
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]: ...
 def observables() -> list[dict[str, Any]]: ...
-def drive_start(drive: Any) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+def drive_start(drive: Drive) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+
+_Vec3 = tuple[float, float, float]
+
+@final
+class Contact:
+    def __new__(cls, kn: float, kt: float, gamma_n: float, gamma_t: float, mu: float, alpha_n: float,
+                clip_attraction: bool = False) -> Contact: ...
+    kn: float
+    mu: float
+    clip_attraction: bool
+
+@final
+class Wall:
+    @staticmethod
+    def plane(point: _Vec3, normal: _Vec3, contact: Contact, *, tangential: bool = True, arm: str = "contact",
+              driven: bool = False) -> Wall: ...
+    @staticmethod
+    def cylinder(radius: float, axis: tuple[float, float], contact: Contact, *, tangential: bool = True,
+                 arm: str = "contact", driven: bool = False) -> Wall: ...
+    @staticmethod
+    def cone(apex: _Vec3, slope: float, contact: Contact, *, tangential: bool = True, arm: str = "contact",
+             driven: bool = False) -> Wall: ...
+    @staticmethod
+    def mesh(vertices: npt.NDArray[np.float64], triangles: npt.NDArray[np.int64], contact: Contact, *,
+             tangential: bool = True, arm: str = "contact", driven: bool = False) -> Wall: ...
+    kind: str
+    driven: bool
+
+@final
+class Drive:
+    @staticmethod
+    def sine(amplitude: float, frequency: float, phase: float, direction: _Vec3) -> Drive: ...
+    @staticmethod
+    def noise(gamma: float, band: tuple[float, float], components: int, seed: int, direction: _Vec3,
+              g: float) -> Drive: ...
+    kind: str
+
+@final
+class Clump:
+    def __new__(cls, members: list[int], centre: _Vec3, omega: float = 0.0, torque: float = 0.0) -> Clump: ...
+
+@final
+class Lid:
+    def __new__(cls, wall: Wall, mass: float) -> Lid: ...
+
+@final
+class Tracking:
+    def __new__(cls, collective_axis: tuple[float, float] | None = None, energy: bool = False,
+                walls: list[int] = ...) -> Tracking: ...
+
+@final
+class Grains:
+    def __new__(cls, position: npt.NDArray[np.float64], velocity: npt.NDArray[np.float64],
+                omega: npt.NDArray[np.float64], radius: npt.NDArray[np.float64], mass: npt.NDArray[np.float64],
+                species: npt.NDArray[np.int64]) -> Grains: ...
+    n: int
+
+@final
+class Domain:
+    def __new__(cls, lo: _Vec3, hi: _Vec3, periodic: tuple[bool, bool, bool] = ...) -> Domain: ...
+
+@final
+class Snapshot:
+    @staticmethod
+    def from_arrays(arrays: dict[str, Any]) -> Snapshot: ...
+    def to_arrays(self) -> dict[str, Any]: ...
+    def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]: ...
+    tag: npt.NDArray[np.uint32]
+    position: npt.NDArray[np.float64]
+    velocity: npt.NDArray[np.float64]
+    omega: npt.NDArray[np.float64]
+    force: npt.NDArray[np.float64]
+    torque: npt.NDArray[np.float64]
+    reference: npt.NDArray[np.float64]
+    damping: npt.NDArray[np.float64]
+    shear: npt.NDArray[np.float64]
+    normal_force: npt.NDArray[np.float64]
+    normal_damping: npt.NDArray[np.float64]
+    image: npt.NDArray[np.int32]
+    pairs: npt.NDArray[np.uint32]
+    wall_shear: list[npt.NDArray[np.float64]]
+    wall_normal_force: list[npt.NDArray[np.float64]]
+    wall_normal_damping: list[npt.NDArray[np.float64]]
+    drive_phasor: npt.NDArray[np.float64]
+    clumps: npt.NDArray[np.float64]
+    lid: list[float] | None
+    collective: list[float] | None
+    energy: list[float] | None
+    step: int
+    builds: int
 
 @final
 class System:
     def __new__(
         cls,
-        position: npt.NDArray[np.float64],
-        velocity: npt.NDArray[np.float64],
-        omega: npt.NDArray[np.float64],
-        radius: npt.NDArray[np.float64],
-        mass: npt.NDArray[np.float64],
-        species: npt.NDArray[np.int64],
+        grains: Grains,
         pair_params: npt.NDArray[np.float64],
-        clip_attraction: bool,
-        walls: list[dict[str, Any]],
-        drive: dict[str, Any] | None,
-        bodies: list[dict[str, Any]],
-        lid: tuple[int, float] | None,
-        track: dict[str, Any] | None,
-        gravity: tuple[float, float, float],
-        lo: tuple[float, float, float],
-        hi: tuple[float, float, float],
-        periodic: tuple[bool, bool, bool],
+        domain: Domain,
+        gravity: _Vec3,
         dt: float,
+        *,
+        clip_attraction: bool = False,
+        walls: list[Wall] = ...,
+        drive: Drive | None = None,
+        bodies: list[Clump] = ...,
+        lid: Lid | None = None,
+        tracking: Tracking | None = None,
         skin: float | None = None,
         threads: int = 0,
         max_initial_overlap: float = ...,  # dem_core::DEFAULT_MAX_INITIAL_OVERLAP (0.02)
@@ -73,15 +158,15 @@ class System:
     def observe(self, name: str, axis: tuple[float, float] = ..., wall: int | None = None,
                 tolerance: float = 0.0, body: int = 0) -> dict[str, Any]: ...
     def contact_count(self) -> int: ...
-    def snapshot(self) -> dict[str, Any]: ...
-    def restore(self, state: dict[str, Any]) -> None: ...
-    def set_drive(self, drive: dict[str, Any] | None, driven: list[bool]) -> None: ...
-    def add_lid(self, wall: dict[str, Any], mass: float) -> None: ...
+    def snapshot(self) -> Snapshot: ...
+    def restore(self, snapshot: Snapshot) -> None: ...
+    def set_drive(self, drive: Drive | None, driven: list[bool]) -> None: ...
+    def add_lid(self, lid: Lid) -> None: ...
     def remove_lid(self) -> None: ...
-    def add_wall(self, wall: dict[str, Any]) -> None: ...
+    def add_wall(self, wall: Wall) -> None: ...
     def set_applied_torque(self, body: int, torque: float) -> None: ...
-    def set_tracking(self, track: dict[str, Any]) -> None: ...
-    def set_domain(self, lo: tuple[float, float, float], hi: tuple[float, float, float], periodic: tuple[bool, bool, bool]) -> None: ...
+    def set_tracking(self, tracking: Tracking) -> None: ...
+    def set_domain(self, domain: Domain) -> None: ...
     def restart_clock(self, time: float) -> None: ...
     def translate(self, shift: tuple[float, float, float]) -> None: ...
-    def start_from(self, state: dict[str, Any], time: float) -> None: ...
+    def start_from(self, snapshot: Snapshot, time: float) -> None: ...
