@@ -240,6 +240,15 @@ def _in_all(count: int, things: str) -> str:
     return f"; {count} {things} in all have this fault" if count > 1 else ""
 
 
+def _indexed(name: str, index: int, convert, *args):
+    """``convert(*args)``, its error naming the item as ``name[index]`` (the binding's spec
+    does not know where in the list it goes)."""
+    try:
+        return convert(*args)
+    except SceneError as exc:
+        raise SceneError(f"{name}[{index}]: {exc}") from None
+
+
 def _check_drive(drive: Motion | None, walls: Sequence[Wall]) -> None:
     """The drive moves the driven walls: a drive needs one, and a driven wall needs it."""
     driven = [i for i, w in enumerate(walls) if w.driven]
@@ -473,7 +482,7 @@ class System:
         self._core = _core.System(
             _core.Grains(pos, vel, omg, radii, masses, species), table,
             _core.Domain(lo, hi, tuple(map(bool, self.periodic))), tuple(map(float, self.gravity)), self.resolved_dt,
-            clip_attraction=clip, walls=[w.to_core(clip) for w in self.walls],
+            clip_attraction=clip, walls=[_indexed("walls", i, w.to_core, clip) for i, w in enumerate(self.walls)],
             drive=None if self.drive is None else self.drive.to_core(), bodies=bodies,
             lid=None if self.lid is None else self.lid.to_core(clip),
             tracking=self._tracking(self.axis, self.track_collective, self.track_energy, self.track_walls),
@@ -676,7 +685,7 @@ class System:
         """Add a wall of the container (before any lid); ``wall.driven`` needs the drive."""
         if wall.driven and self.drive is None:
             raise SceneError("add_wall: the wall is driven, but the System has no drive (set_drive first)")
-        self._core.add_wall(wall.to_core(self.clip_attraction))
+        self._core.add_wall(_indexed("walls", len(self.walls), wall.to_core, self.clip_attraction))
         self.walls = [*self.walls, wall]
 
     def set_vane_torque(self, torque: float, body: int = 0) -> None:
