@@ -111,3 +111,29 @@ def test_a_cylinder_spec_turns_a_grain_back():
     vx, vy, vz = s.velocity[0]
     assert vx == pytest.approx(-0.5, rel=1e-3) and abs(vy) < 1e-12 and vz == 0.0
     assert abs(s.position[0, 0]) < 2 * R
+
+
+def test_contact_params_reach_the_spec_unchanged():
+    from granrust.materials import ROW, STEEL_WALL
+
+    c = STEEL_WALL.to_core(True)
+    assert tuple(getattr(c, k) for k in ROW) == STEEL_WALL.row() and c.clip_attraction is True
+    with pytest.raises(SceneError, match=r"contact\.gamma_t = -1"):
+        STEEL_WALL.__class__(kn=1e8, gamma_t=-1.0)
+
+
+def test_every_snapshot_attribute_is_the_run_file_field():
+    s = System(np.array([[0.0, 0.0, R], [2.5 * R, 0.0, R]]), R,
+               walls=[PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0))])
+    s.run(50)
+    snap = s.snapshot()
+    arrays = snap.to_arrays()
+    assert len(arrays) == 23
+    for name, value in arrays.items():
+        got = getattr(snap, name)
+        if isinstance(value, list) and value and isinstance(value[0], np.ndarray):
+            assert all(np.array_equal(a, b) for a, b in zip(got, value)), name
+        else:
+            assert np.array_equal(np.asarray(got, dtype=float) if got is not None else np.nan,
+                                  np.asarray(value, dtype=float) if value is not None else np.nan,
+                                  equal_nan=True), name

@@ -24,7 +24,11 @@ class Contact:
     def __new__(cls, kn: float, kt: float, gamma_n: float, gamma_t: float, mu: float, alpha_n: float,
                 clip_attraction: bool = False) -> Contact: ...
     kn: float
+    kt: float
+    gamma_n: float
+    gamma_t: float
     mu: float
+    alpha_n: float
     clip_attraction: bool
 
 @final

@@ -12,7 +12,6 @@ magnitude, plexiglass by two); ``t_ray`` = 6.75e-5 s is eq. 2.6 for them with R 
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, replace
 
 from granrust import _core

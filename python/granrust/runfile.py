@@ -27,7 +27,8 @@ that fails to start is removed.
 
 The checkpoint is a separate HDF5 file ``RUN.h5.ckpt``, written to ``RUN.h5.ckpt.tmp``,
 fsync'ed and moved over the previous one with ``os.replace``: it is always either the old or
-the new checkpoint, never a mixture. It holds the arrays of the kernel's ``System.snapshot()`` (``Snapshot.to_arrays()``), the
+the new checkpoint, never a mixture. It holds the arrays of the kernel's
+``System.snapshot()`` (``Snapshot.to_arrays()``, read back by ``Snapshot.from_arrays``), the
 driver's state (next sample step and number of samples of every channel) and the
 scene; it is written only after the samples it counts have been flushed to
 ``RUN.h5``. ``resume`` rewrites ``RUN.h5`` truncated to those counts (under a temporary

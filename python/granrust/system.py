@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Mapping, Sequence, Union
+from typing import Callable, Mapping, Sequence, TypeVar, Union
 
 import numpy as np
 
@@ -20,6 +20,7 @@ from granrust.errors import SceneError
 from granrust.materials import GRAIN_DENSITY, LID_MASS, ROW, STEEL_STEEL, STEEL_WALL, ContactParams, rayleigh_material
 
 STANDARD_GRAVITY = 9.81
+_T = TypeVar("_T")
 
 
 @dataclass(frozen=True)
@@ -240,7 +241,7 @@ def _in_all(count: int, things: str) -> str:
     return f"; {count} {things} in all have this fault" if count > 1 else ""
 
 
-def _indexed(name: str, index: int, convert, *args):
+def _indexed(name: str, index: int, convert: Callable[..., _T], *args: object) -> _T:
     """``convert(*args)``, its error naming the item as ``name[index]`` (the binding's spec
     does not know where in the list it goes)."""
     try:

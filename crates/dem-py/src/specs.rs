@@ -34,8 +34,24 @@ impl PyContact {
         self.inner.kn
     }
     #[getter]
+    fn kt(&self) -> f64 {
+        self.inner.kt
+    }
+    #[getter]
+    fn gamma_n(&self) -> f64 {
+        self.inner.gamma_n
+    }
+    #[getter]
+    fn gamma_t(&self) -> f64 {
+        self.inner.gamma_t
+    }
+    #[getter]
     fn mu(&self) -> f64 {
         self.inner.mu
+    }
+    #[getter]
+    fn alpha_n(&self) -> f64 {
+        self.inner.alpha_n
     }
     #[getter]
     fn clip_attraction(&self) -> bool {
