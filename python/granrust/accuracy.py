@@ -253,7 +253,7 @@ def _run_file_start(path: str | Path) -> tuple[scenefile.Scene, dict, float]:
     if ckpt is None:
         raise RunFileError(f"run file {path}: no checkpoint to start the ladder from "
                            f"({runfile.checkpoint_path(path)} does not exist)")
-    scene = scenefile.Scene(text=ckpt.scene, resolved=json.loads(ckpt.resolved), source=str(path))
+    scene = scenefile.Scene.from_resolved(ckpt.scene, json.loads(ckpt.resolved), source=str(path))
     return scene, ckpt.state, ckpt.step * scene.dt
 
 

@@ -405,7 +405,7 @@ def execute_resume(path: str | os.PathLike, *, threads: int | None = None, quiet
         run = new_run(scene)
         run.create(force=True)
         return run.loop()
-    scene = scenefile.Scene(text=ckpt.scene, resolved=json.loads(ckpt.resolved))
+    scene = scenefile.Scene.from_resolved(ckpt.scene, json.loads(ckpt.resolved))
     if ckpt.status == "complete":
         return RunResult(path=path, status="complete", step=ckpt.step, n_steps=scene.n_steps, wall=0.0,
                          particle_steps_per_s=0.0)
@@ -445,7 +445,7 @@ def _recorded_scene(path: str) -> scenefile.Scene | None:
     try:
         ckpt = runfile.read_checkpoint(runfile.checkpoint_path(path))
         if ckpt is not None:
-            return scenefile.Scene(text=ckpt.scene, resolved=json.loads(ckpt.resolved))
+            return scenefile.Scene.from_resolved(ckpt.scene, json.loads(ckpt.resolved))
     except RunFileError:
         pass
     try:
@@ -454,7 +454,7 @@ def _recorded_scene(path: str) -> scenefile.Scene | None:
         return None
     if not run.scene or not run.resolved:  # an HDF5 file, but not a run file
         return None
-    return scenefile.Scene(text=run.scene, resolved=_scene_part(run.resolved))
+    return scenefile.Scene.from_resolved(run.scene, _scene_part(run.resolved))
 
 
 def _scene_part(resolved: dict) -> dict:

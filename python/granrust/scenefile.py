@@ -32,6 +32,9 @@ from granrust.errors import SceneError
 from granrust.materials import (DAMPING_LAWS, GRAIN_DENSITY, GRAIN_RADIUS, LID_MASS, STEEL_POISSON, STEEL_YOUNG,
                                 TABLES, ContactParams, rayleigh_material)
 from granrust.observables import REGISTRY
+from granrust.resolved import (CONTAINER_CLASSES, ContactSection, Container, Drive, FramesRecord, GrainsSection,
+                               LidSection, NoDrive, NoiseDrive, ObservableRecord, RecordSection, ResolvedScene,
+                               SimulationSection, SineDrive, SpeciesSection, VaneSection, WallsSection)
 from granrust.scenes.mesh import read_mesh_file
 from granrust.scenes.scene import Built
 from granrust.scenes.vane import DRIVE_TORQUE, VANE_N_HIGH, VANE_N_LONG, VANE_SPHERE_MASS, VANE_SPHERE_RADIUS
@@ -245,31 +248,43 @@ def _apply_restitution(row: dict, request: Mapping, reff: float, meff: float) ->
     row["source"] = f"{row.get('source', 'given')}; damping from restitution = {request['restitution']:g}"
 
 
-def _typical_grain(species: Mapping) -> tuple[float, float]:
+def _typical_grain(species: SpeciesSection) -> tuple[float, float]:
     """Radius and mass of a species' grain for the thesis' restitution map: its radius, or
     for a size mix the number-weighted mean radius (the map's restitution then holds for
     that size only: zeta scales as R^2 for two equal grains)."""
-    radius = float(np.dot(species["radii"], species["fractions"]))
-    return radius, species["density"] * 4.0 / 3.0 * math.pi * radius**3
+    radius = float(np.dot(species.radii, species.fractions))
+    return radius, species.density * 4.0 / 3.0 * math.pi * radius**3
 
 
 # ----------------------------------------------------------------------------- the scene
 @dataclass(frozen=True)
 class Scene:
-    """A validated scene: ``text`` as given (TOML) and ``resolved`` (every value, JSON-able).
-    ``source`` is the file it came from, if any."""
+    """A validated scene: ``text`` as given (TOML) and ``sections``, the typed resolved
+    scene (every value filled in, :class:`granrust.resolved.ResolvedScene`). ``source`` is
+    the file it came from, if any. ``resolved`` is its JSON-able dict form, as the run
+    file records it."""
 
     text: str
-    resolved: dict
+    sections: ResolvedScene
     source: str | None = None
+
+    @classmethod
+    def from_resolved(cls, text: str, resolved: Mapping, source: str | None = None) -> "Scene":
+        """The scene of a recorded resolved dict (a run file's or checkpoint's)."""
+        return cls(text=text, sections=ResolvedScene.from_dict(resolved), source=source)
+
+    @property
+    def resolved(self) -> dict:
+        """The resolved scene as a JSON-able dict (a fresh copy: the run file's ``resolved``)."""
+        return self.sections.to_dict()
 
     @property
     def dt(self) -> float:
-        return self.resolved["simulation"]["dt"]
+        return self.sections.simulation.dt
 
     @property
     def n_steps(self) -> int:
-        return self.resolved["simulation"]["n_steps"]
+        return self.sections.simulation.n_steps
 
     def resolved_json(self) -> str:
         return json.dumps(self.resolved, sort_keys=True)
@@ -326,14 +341,15 @@ def load(source: str | Path | Mapping, *, overrides: Mapping[str, Any] | None = 
         _overrides.apply(data, overrides)
         text = text + "\n# overrides: " + json.dumps(dict(overrides), sort_keys=True) + "\n"
     base = Path(path).resolve().parent if path else Path.cwd()
-    return Scene(text=text, resolved=resolve(data, base=base), source=path)
+    return Scene(text=text, sections=resolve(data, base=base), source=path)
 
 
 _SECTIONS = ("simulation", "species", "contact", "container", "drive", "grains", "vane", "lid", "record")
 
 
-def resolve(data: Mapping, *, base: Path | None = None) -> dict:
-    """Validate a parsed scene and fill in defaults; returns the resolved scene (JSON-able).
+def resolve(data: Mapping, *, base: Path | None = None) -> ResolvedScene:
+    """Validate a parsed scene and fill in defaults; returns the resolved scene, one typed
+    section object per section (``to_dict()`` gives its JSON-able form).
     Relative file paths in the scene (a mesh container's STL) are taken from ``base``
     (default: the working directory)."""
     root = _Table("scene", data, _SECTIONS)
@@ -352,44 +368,40 @@ def resolve(data: Mapping, *, base: Path | None = None) -> dict:
     if "simulation" not in data:
         raise SceneError("missing required section [simulation] (at least duration = ...)")
     del root
-    out: dict[str, Any] = {}
-    out["table"] = _table(data)
-    grain_defaults, wall_defaults = _row(TABLES[out["table"]].grain), _row(TABLES[out["table"]].wall)
-    out["species"] = _resolve_species(data.get("species"))
-    names = [s["name"] for s in out["species"]]
-    out["contact"] = _resolve_contacts(data.get("contact", []), out["species"], grain_defaults, out["table"])
-    out["container"] = _resolve_container(data["container"], wall_defaults, Path.cwd() if base is None else base)
-    out["drive"] = _resolve_drive(data.get("drive"), out["container"]["kind"])
-    out["grains"] = _resolve_grains(data["grains"], names, out["container"]["kind"])
+    table = _table(data)
+    grain_defaults, wall_defaults = _row(TABLES[table].grain), _row(TABLES[table].wall)
+    species = _resolve_species(data.get("species"))
+    contact = _resolve_contacts(data.get("contact", []), species, grain_defaults, table)
+    kind, container, walls, walls_request = _resolve_container(data["container"], wall_defaults,
+                                                               Path.cwd() if base is None else base)
+    drive = _resolve_drive(data.get("drive"), kind)
+    grains = _resolve_grains(data["grains"], [s.name for s in species], kind)
+    grain = next(s for s in species if s.name == grains.species)
     # a wall's restitution is that of the grains' impact on it: a sphere on a flat wall
-    radius, mass = _typical_grain(out["species"][names.index(out["grains"]["species"])])
-    _apply_restitution(out["container"]["walls"], out["container"].pop("walls_restitution"), radius, mass)
-    out["vane"] = _resolve_vane(data["vane"]) if "vane" in data else None
-    out["lid"] = _resolve_lid(data["lid"]) if "lid" in data else None
-    if out["vane"] is not None and out["container"]["kind"] != "cone_cylinder":
-        raise SceneError(f"[vane] needs [container].kind = 'cone_cylinder', got '{out['container']['kind']}'")
-    if out["lid"] is not None and out["container"]["kind"] != "cone_cylinder":
-        raise SceneError(f"[lid] needs [container].kind = 'cone_cylinder', got '{out['container']['kind']}'")
-    _check_cylinder_holds_grains(out)
-    out["simulation"] = _resolve_simulation(data["simulation"], out)
-    out["record"] = _resolve_record(data.get("record", {}), out)
-    out["seed"] = out["simulation"]["seed"]
-    out["dt"] = out["simulation"]["dt"]
-    out["rayleigh_time"] = out["simulation"]["rayleigh_time"]
-    return out
+    _apply_restitution(walls, walls_request, *_typical_grain(grain))
+    vane = _resolve_vane(data["vane"]) if "vane" in data else None
+    lid = _resolve_lid(data["lid"]) if "lid" in data else None
+    if vane is not None and kind != "cone_cylinder":
+        raise SceneError(f"[vane] needs [container].kind = 'cone_cylinder', got '{kind}'")
+    if lid is not None and kind != "cone_cylinder":
+        raise SceneError(f"[lid] needs [container].kind = 'cone_cylinder', got '{kind}'")
+    container = CONTAINER_CLASSES[kind](kind=kind, walls=WallsSection(**walls), **container)
+    _check_cylinder_holds_grains(container, grain)
+    simulation = _resolve_simulation(data["simulation"], species, contact)
+    record = _resolve_record(data.get("record", {}), simulation.dt, container, grains, vane, lid)
+    return ResolvedScene(table=table, species=species, contact=contact, container=container, drive=drive,
+                         grains=grains, vane=vane, lid=lid, simulation=simulation, record=record)
 
 
-def _check_cylinder_holds_grains(r: dict) -> None:
+def _check_cylinder_holds_grains(container: Container, grain: SpeciesSection) -> None:
     """A cone-based cylinder must be wide enough to pour the grains into (checked before
     anything is built)."""
-    if r["container"]["kind"] != "cone_cylinder":
+    if container.kind != "cone_cylinder":
         return
-    from granrust.scenes import sections
     from granrust.scenes.cylinder import check_pour_width
 
-    sp = sections.grain_species(r)
-    r_max = max(radius for radius, fraction in zip(sp["radii"], sp["fractions"]) if fraction > 0)
-    check_pour_width(r["container"]["diameter"], r_max, "[container].diameter")
+    r_max = max(radius for radius, fraction in zip(grain.radii, grain.fractions) if fraction > 0)
+    check_pour_width(container.diameter, r_max, "[container].diameter")
 
 
 def _table(data: Mapping) -> str:
@@ -404,17 +416,17 @@ def _table(data: Mapping) -> str:
     return "table A.1"
 
 
-def _resolve_species(raw: Any) -> list[dict]:
+def _resolve_species(raw: Any) -> tuple[SpeciesSection, ...]:
     if raw is None:
-        steel = {k: v for k, v in STEEL.items() if k != "radius"}
-        return [dict(steel, radii=[STEEL["radius"]], fractions=[1.0])]
+        return (SpeciesSection(name=STEEL["name"], radii=(STEEL["radius"],), fractions=(1.0,),
+                               density=STEEL["density"], young=STEEL["young"], poisson=STEEL["poisson"]),)
     if not raw:
         raise SceneError("[[species]] is empty: give at least one species (name, radius, density)")
     out = []
     for i, entry in enumerate(raw):
         t = _Table(f"[[species]][{i}]", entry, SECTION_KEYS["species"])
         name = t.str("name")
-        if name in [s["name"] for s in out]:
+        if name in [s.name for s in out]:
             raise SceneError(f"{t.key('name')} = {name!r}: species names must be unique")
         if t.has("radius") and t.has("radii"):
             raise SceneError(f"{t.path}: give either radius or radii (+ fractions), not both")
@@ -431,13 +443,14 @@ def _resolve_species(raw: Any) -> list[dict]:
         poisson = t.float("poisson", None, lo=0.0, lo_open=True, hi=0.5)
         if (young is None) != (poisson is None):
             raise SceneError(f"{t.path}: give both young and poisson, or neither")
-        out.append({"name": name, "radii": radii, "fractions": fractions,
-                    "density": t.float("density", STEEL["density"]), "young": young, "poisson": poisson})
-    return out
+        out.append(SpeciesSection(name=name, radii=tuple(radii), fractions=tuple(fractions),
+                                  density=t.float("density", STEEL["density"]), young=young, poisson=poisson))
+    return tuple(out)
 
 
-def _resolve_contacts(raw: list, species: list[dict], defaults: Mapping[str, float], table: str) -> list[dict]:
-    names = [s["name"] for s in species]
+def _resolve_contacts(raw: list, species: tuple[SpeciesSection, ...], defaults: Mapping[str, float],
+                      table: str) -> tuple[ContactSection, ...]:
+    names = [s.name for s in species]
     given: dict[tuple[int, int], dict] = {}
     for i, entry in enumerate(raw):
         t = _Table(f"[[contact]][{i}]", entry, SECTION_KEYS["contact"])
@@ -455,9 +468,9 @@ def _resolve_contacts(raw: list, species: list[dict], defaults: Mapping[str, flo
         if key in given:
             raise SceneError(f"{t.key('pair')} = {pair}: this pair already has a [[contact]] entry")
         a, b = species[key[0]], species[key[1]]
-        if not t.has("kn") and a["young"] is not None and b["young"] is not None:
+        if not t.has("kn") and a.young is not None and b.young is not None:
             # eq. 2.5 from the two species' materials
-            kn, kt = ContactParams.from_materials(a["young"], a["poisson"], b["young"], b["poisson"]).row()[:2]
+            kn, kt = ContactParams.from_materials(a.young, a.poisson, b.young, b.poisson).row()[:2]
             row = {"kn": kn, "kt": t.float("kt", kt, lo=0.0, lo_open=False),
                    **{k: t.float(k, defaults[k], lo=0.0, lo_open=False) for k in ("gamma_n", "gamma_t", "mu")},
                    "source": "eq. 2.5" + (" (kt given)" if t.has("kt") else "")}
@@ -471,21 +484,23 @@ def _resolve_contacts(raw: list, species: list[dict], defaults: Mapping[str, flo
     for a in range(len(species)):
         for b in range(a, len(species)):
             row = given.get((a, b), {**defaults, "damping": "thesis", "alpha_n": 0.0, "source": table})
-            out.append({"pair": [names[a], names[b]], **row})
-    return out
+            out.append(ContactSection(pair=(names[a], names[b]), **row))
+    return tuple(out)
 
 
 
 
-def _resolve_container(raw: Any, wall_defaults: Mapping[str, float], base: Path) -> dict:
+def _resolve_container(raw: Any, wall_defaults: Mapping[str, float], base: Path) -> tuple[str, dict, dict, dict]:
+    """The container's kind, its kind's keys, its walls' contact row and their restitution
+    request (applied once the grains are known)."""
     probe = _Table("[container]", raw, tuple(raw) if isinstance(raw, dict) else ())
     kind = probe.str("kind", choices=CONTAINER_KEYS)
     t = _Table("[container]", raw, ("kind", "walls", *CONTAINER_KEYS[kind]))
-    out: dict[str, Any] = {"kind": kind}
+    out: dict[str, Any] = {}
     walls = _Table("[container].walls", t.raw("walls", {}), SECTION_KEYS["container.walls"])
-    out["walls"] = {**_contact_row(walls, wall_defaults), "tangential": walls.bool("tangential", True),
-                    "arm": walls.str("arm", "contact", choices=("contact", "surface"))}
-    out["walls_restitution"] = _damping(walls, out["walls"])
+    row = {**_contact_row(walls, wall_defaults), "tangential": walls.bool("tangential", True),
+           "arm": walls.str("arm", "contact", choices=("contact", "surface"))}
+    request = _damping(walls, row)
     if kind == "cone_cylinder":
         out["diameter"] = t.float("diameter", 0.090)
         out["height"] = t.float("height", 0.047)
@@ -493,7 +508,7 @@ def _resolve_container(raw: Any, wall_defaults: Mapping[str, float], base: Path)
         out["top"] = t.bool("top", False)
     elif kind in ("box", "periodic_box"):
         default = [0.098, 0.098, 0.1] if kind == "periodic_box" else _REQUIRED
-        out["size"] = t.floats("size", default, length=3)
+        out["size"] = tuple(t.floats("size", default, length=3))
         out["top"] = t.bool("top", kind == "box")
     elif kind == "mesh":
         out.update(_resolve_mesh_file(t, base))
@@ -502,7 +517,7 @@ def _resolve_container(raw: Any, wall_defaults: Mapping[str, float], base: Path)
         out["gap"] = t.float("gap", None)
         out["height"] = t.float("height", None)
         out["periodic_x"] = t.bool("periodic_x", True)
-    return out
+    return kind, out, row, request
 
 
 def _resolve_mesh_file(t: _Table, base: Path) -> dict:
@@ -515,17 +530,17 @@ def _resolve_mesh_file(t: _Table, base: Path) -> dict:
     digest, vertices, triangles = read_mesh_file(path, f"{t.key('path')} = {raw_path!r}")
     vertices = vertices * scale
     return {"path": str(path), "scale": scale, "sha256": digest, "triangles": int(len(triangles)),
-            "bounds": [np.min(vertices, axis=0).tolist(), np.max(vertices, axis=0).tolist()]}
+            "bounds": (tuple(np.min(vertices, axis=0).tolist()), tuple(np.max(vertices, axis=0).tolist()))}
 
 
-def _resolve_drive(raw: Any, container: str) -> dict:
+def _resolve_drive(raw: Any, container: str) -> Drive:
     if raw is None:
-        return {"kind": "none"}
+        return NoDrive()
     probe = _Table("[drive]", raw, tuple(raw) if isinstance(raw, dict) else ())
     kind = probe.str("kind", choices=("sine", "noise", "none"))
     if kind == "none":
         _Table("[drive]", raw, ("kind",))
-        return {"kind": "none"}
+        return NoDrive()
     if kind == "sine":
         t = _Table("[drive]", raw, SECTION_KEYS["drive.sine"])
         freq = t.float("frequency", DEFAULT_FREQUENCY)
@@ -541,15 +556,15 @@ def _resolve_drive(raw: Any, container: str) -> dict:
             gamma = amplitude * (2 * math.pi * freq) ** 2 / STANDARD_GRAVITY
         # the plates of chapter 5 move as A cos(2 pi f t) (sec. 5.1.1), the cylinder as A sin
         phase = t.float("phase", 0.5 * math.pi if container in ("quasi2d", "periodic_box") else 0.0, lo=None)
-        return {"kind": "sine", "frequency": freq, "gamma": gamma, "amplitude": amplitude, "phase": phase}
+        return SineDrive(kind="sine", frequency=freq, gamma=gamma, amplitude=amplitude, phase=phase)
     t = _Table("[drive]", raw, SECTION_KEYS["drive.noise"])
     band = t.floats("band", list(DEFAULT_NOISE_BAND), length=2)
     if band[0] >= band[1]:
         raise SceneError(f"[drive].band = {band}: the lower frequency must be below the upper one")
-    return {"kind": "noise", "band": band, "gamma": t.float("gamma"), "seed": t.int("seed", 0, lo=0)}
+    return NoiseDrive(kind="noise", band=tuple(band), gamma=t.float("gamma"), seed=t.int("seed", 0, lo=0))
 
 
-def _resolve_grains(raw: Any, species: list[str], container: str) -> dict:
+def _resolve_grains(raw: Any, species: list[str], container: str) -> GrainsSection:
     t = _Table("[grains]", raw, SECTION_KEYS["grains"])
     name = t.str("species", species[0], choices=species)
     fill = t.str("fill", "pour", choices=("pour", "hex", "lattice"))
@@ -566,10 +581,10 @@ def _resolve_grains(raw: Any, species: list[str], container: str) -> dict:
     # hex: the builder's sigma (small enough to keep the crystal stable, sec. 5.1.1)
     default_sigma = {"pour": 0.0, "lattice": 0.01, "hex": None}[fill]
     out["velocity_sigma"] = t.float("velocity_sigma", default_sigma, lo=0.0, lo_open=False)
-    return out
+    return GrainsSection(**out)
 
 
-def _resolve_vane(raw: Any) -> dict:
+def _resolve_vane(raw: Any) -> VaneSection:
     t = _Table("[vane]", raw, SECTION_KEYS["vane"])
     mode = t.str("mode", "free", choices=("free", "torque"))
     out = {"mode": mode, "torque": t.float("torque", DRIVE_TORQUE if mode == "torque" else 0.0, lo=None),
@@ -579,22 +594,23 @@ def _resolve_vane(raw: Any) -> dict:
            "angle": t.float("angle", 0.0, lo=None), "centre": t.floats("centre", None, length=3, lo=None)}
     if mode == "free" and t.has("torque"):
         raise SceneError("[vane].torque needs mode = 'torque' (the free vane has no applied torque)")
-    return out
+    return VaneSection(**{**out, "centre": None if out["centre"] is None else tuple(out["centre"])})
 
 
-def _resolve_lid(raw: Any) -> dict:
+def _resolve_lid(raw: Any) -> LidSection:
     t = _Table("[lid]", raw, SECTION_KEYS["lid"])
-    return {"mass": t.float("mass", LID_MASS), "height": t.float("height", None)}
+    return LidSection(mass=t.float("mass", LID_MASS), height=t.float("height", None))
 
 
-def _resolve_simulation(raw: Any, scene: dict) -> dict:
+def _resolve_simulation(raw: Any, species: tuple[SpeciesSection, ...],
+                        contact: tuple[ContactSection, ...]) -> SimulationSection:
     t = _Table("[simulation]", raw, SECTION_KEYS["simulation"])
     duration = t.float("duration")
     seed = t.int("seed", 0, lo=0)
     threads = t.int("threads", 0, lo=0)
     convention = t.str("convention", "granrust", choices=("granrust", "lammps"))
     dt_raw = t.raw("dt", f"{DEFAULT_DT_FRACTION} t_ray")
-    t_ray = _rayleigh_time(scene)
+    t_ray = _rayleigh_time(species, contact)
     if isinstance(dt_raw, str):
         m = re.fullmatch(r"\s*([0-9.]+(?:[eE][-+]?[0-9]+)?)\s*\*?\s*t_ray\s*", dt_raw)
         if not m:
@@ -608,31 +624,31 @@ def _resolve_simulation(raw: Any, scene: dict) -> dict:
     n_steps = int(round(duration / dt))
     if n_steps < 1:
         raise SceneError(f"[simulation].duration = {duration:g} s is shorter than one time step dt = {dt:.4g} s")
-    return {"duration": duration, "dt": dt, "dt_fraction": fraction, "rayleigh_time": t_ray, "n_steps": n_steps,
-            "seed": seed, "threads": threads, "convention": convention}
+    return SimulationSection(duration=duration, dt=dt, dt_fraction=fraction, rayleigh_time=t_ray, n_steps=n_steps,
+                             seed=seed, threads=threads, convention=convention)
 
 
-def _rayleigh_time(scene: dict) -> float:
+def _rayleigh_time(species: tuple[SpeciesSection, ...], contact: tuple[ContactSection, ...]) -> float:
     """Rayleigh time (eq. 2.6) of the smallest grain, with its species' material if given,
     else Young's modulus inferred from the self-contact kn through eq. 2.5 (as System does)."""
     from granrust.system import rayleigh_time
 
     best = None
-    for i, s in enumerate(scene["species"]):
-        r = min(s["radii"])
+    for i, s in enumerate(species):
+        r = min(s.radii)
         if best is None or r < best[0]:
             best = (r, i)
     r, i = best
-    s = scene["species"][i]
-    kn = next(c["kn"] for c in scene["contact"] if c["pair"] == [s["name"], s["name"]])
-    young, poisson = rayleigh_material(None if s["young"] is None else (s["young"], s["poisson"]), kn)
-    return rayleigh_time(r, s["density"], young, poisson)
+    s = species[i]
+    kn = next(c.kn for c in contact if c.pair == (s.name, s.name))
+    young, poisson = rayleigh_material(None if s.young is None else (s.young, s.poisson), kn)
+    return rayleigh_time(r, s.density, young, poisson)
 
 
-def _resolve_record(raw: Any, scene: dict) -> dict:
+def _resolve_record(raw: Any, dt: float, container: Container, grains: GrainsSection, vane: VaneSection | None,
+                    lid: LidSection | None) -> RecordSection:
     t = _Table("[record]", raw, (*OBSERVABLE_OPTIONS, "frames"))
-    dt = scene["simulation"]["dt"]
-    out: dict[str, Any] = {}
+    out: dict[str, ObservableRecord] = {}
     for name, options in OBSERVABLE_OPTIONS.items():
         if not t.has(name):
             continue
@@ -651,29 +667,30 @@ def _resolve_record(raw: Any, scene: dict) -> dict:
         if name == "coordination":
             entry["tolerance"] = sub.float("tolerance", 0.0, lo=0.0, lo_open=False) if sub else 0.0
         if name == "wall_force":
-            default_wall = "mesh" if scene["container"]["kind"] == "mesh" else "bottom"
+            default_wall = "mesh" if container.kind == "mesh" else "bottom"
             wall = sub.raw("wall", default_wall) if sub else default_wall
             if isinstance(wall, bool) or not isinstance(wall, (str, int)) or (isinstance(wall, int) and wall < 0):
                 raise SceneError(f"[record].wall_force.wall = {wall!r}: expected a wall name such as \"bottom\" "
                                  "or a wall index >= 0")
             entry["wall"] = wall
-        if name == "vane" and scene["vane"] is None:
+        if name == "vane" and vane is None:
             raise SceneError("[record].vane needs a [vane] section")
-        if name == "lid" and scene["lid"] is None:
+        if name == "lid" and lid is None:
             raise SceneError("[record].lid needs a [lid] section")
-        out[name] = entry
+        out[name] = ObservableRecord(**entry)
+    frames = None
     if t.has("frames"):
         ft = _Table("[record].frames", t.raw("frames"), SECTION_KEYS["record.frames"])
         interval = ft.float("interval")
         subset = ft.raw("subset", "all")
         if subset != "all":
-            count = scene["grains"]["count"]
+            count = grains.count
             subset = _check_int("[record].frames.subset", subset)
             if count is not None and subset > count:
                 raise SceneError(f"[record].frames.subset = {subset}: more than the {count} grains of [grains].count")
         every = _every(ft.key("interval"), interval, dt)
-        out["frames"] = {"interval": every * dt, "every": every, "subset": subset}
-    return out
+        frames = FramesRecord(interval=every * dt, every=every, subset=subset)
+    return RecordSection(observables=out, frames=frames)
 
 
 def _every(path: str, interval: float, dt: float) -> int:
@@ -695,8 +712,8 @@ def build(scene: Scene, *, threads: int | None = None) -> Built:
     (:data:`granrust.scenes.BUILDERS`; deterministic in the scene's seed)."""
     from granrust.scenes import BUILDERS
 
-    r = scene.resolved
-    built = BUILDERS[r["container"]["kind"]](r, r["simulation"]["threads"] if threads is None else threads)
+    r = scene.sections
+    built = BUILDERS[r.container.kind](r, r.simulation.threads if threads is None else threads)
     system = built.system
     built.info.setdefault("n_grains", int(system.n))
     built.info["stable_dt"] = float(system.stable_dt)

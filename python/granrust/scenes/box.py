@@ -12,6 +12,7 @@ import numpy as np
 
 from granrust.errors import SceneError
 from granrust.materials import ContactParams
+from granrust.resolved import ResolvedScene
 from granrust.scenes import sections
 from granrust.scenes._common import grain_radii, tracking
 from granrust.scenes.drive import initial_displacement
@@ -20,12 +21,12 @@ from granrust.scenes.scene import Built
 from granrust.system import PlaneWall, System
 
 
-def build_box(r: dict, threads: int) -> Built:
+def build_box(r: ResolvedScene, threads: int) -> Built:
     """The builder of ``[container].kind = "box"``: :func:`build_plane_container`."""
     return build_plane_container(r, threads)
 
 
-def build_plane_container(r: dict, threads: int) -> Built:
+def build_plane_container(r: ResolvedScene, threads: int) -> Built:
     """The plane-walled containers built directly: ``box`` (six walls), ``periodic_box``
     (periodic in x and y) and ``quasi2d`` (periodic in x, two frictionless walls a gap apart
     in y). The whole container moves with the drive. Grains start on a simple cubic lattice
@@ -33,31 +34,32 @@ def build_plane_container(r: dict, threads: int) -> Built:
     horizontal offset and lets them fall; ``lattice`` packs them 0.1 % apart with Gaussian
     velocities of ``velocity_sigma``."""
 
-    c, g = r["container"], r["grains"]
+    c, g = r.container, r.grains
     rng, radii = seeded_radii(r)
     rmax = float(radii.max())
-    if c["kind"] == "quasi2d":
-        gap = c["gap"] if c["gap"] is not None else 2 * rmax
+    if c.kind == "quasi2d":
+        gap = c.gap if c.gap is not None else 2 * rmax
         if gap < 2 * rmax:
             raise SceneError(f"[container].gap = {gap:g}: must be at least one grain diameter {2 * rmax:g}")
-        size = [0.032 if c["width"] is None else c["width"], gap, 0.05 if c["height"] is None else c["height"]]
-        periodic = (c["periodic_x"], False, False)
+        size = [0.032 if c.width is None else c.width, gap, 0.05 if c.height is None else c.height]
+        periodic = (c.periodic_x, False, False)
     else:
-        size = list(c["size"])
-        periodic = (c["kind"] == "periodic_box", c["kind"] == "periodic_box", False)
-    driven = r["drive"]["kind"] != "none"
-    wp = sections.params(c["walls"])
-    tang, arm = c["walls"]["tangential"], c["walls"]["arm"]
+        size = list(c.size)
+        periodic = (c.kind == "periodic_box", c.kind == "periodic_box", False)
+    driven = r.drive.kind != "none"
+    wp = sections.params(c.walls)
+    tang, arm = c.walls.tangential, c.walls.arm
     walls = [PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), params=wp, tangential=tang, arm=arm, driven=driven)]
     names_w = {"bottom": 0}
-    if c.get("top", True):
+    has_top = getattr(c, "top", True)  # the quasi-2D layer always has its top wall
+    if has_top:
         names_w["top"] = len(walls)
         walls.append(PlaneWall(point=(0.0, 0.0, size[2]), normal=(0.0, 0.0, -1.0), params=wp, tangential=tang, arm=arm, driven=driven))
     for axis in (0, 1):
         if periodic[axis]:
             continue
-        side_tang = tang and c["kind"] != "quasi2d"  # table A.2: frictionless vertical walls of the layer
-        side = ContactParams(kn=wp.kn) if c["kind"] == "quasi2d" else wp
+        side_tang = tang and c.kind != "quasi2d"  # table A.2: frictionless vertical walls of the layer
+        side = ContactParams(kn=wp.kn) if c.kind == "quasi2d" else wp
         for lo_side, sign in ((True, 1.0), (False, -1.0)):
             point = [0.0, 0.0, 0.0]
             point[axis] = 0.0 if lo_side else size[axis]
@@ -66,7 +68,7 @@ def build_plane_container(r: dict, threads: int) -> Built:
             names_w[f"{'xy'[axis]}{'-' if lo_side else '+'}"] = len(walls)
             walls.append(PlaneWall(point=tuple(point), normal=tuple(normal), params=side, tangential=side_tang, arm=arm,
                                    driven=driven))
-    spacing = 2 * rmax * (1.05 if g["fill"] == "pour" else 1.001)
+    spacing = 2 * rmax * (1.05 if g.fill == "pour" else 1.001)
     counts = []
     origin = []
     for axis in (0, 1):
@@ -80,58 +82,58 @@ def build_plane_container(r: dict, threads: int) -> Built:
             origin.append(rmax + 0.5 * (size[axis] - 2 * rmax - (n - 1) * spacing))
     layers = int((size[2] - 2 * rmax) // spacing) + 1
     room = counts[0] * counts[1] * layers
-    if counts[0] < 1 or counts[1] < 1 or room < g["count"]:
-        raise SceneError(f"[grains].count = {g['count']} does not fit in the container: room for {room} grains "
+    if counts[0] < 1 or counts[1] < 1 or room < g.count:
+        raise SceneError(f"[grains].count = {g.count} does not fit in the container: room for {room} grains "
                          f"at a lattice spacing of {spacing:g} m")
     step_x = size[0] / counts[0] if periodic[0] else spacing
     step_y = size[1] / counts[1] if periodic[1] else spacing
-    idx = np.arange(g["count"])
+    idx = np.arange(g.count)
     ix, iy, iz = idx % counts[0], (idx // counts[0]) % counts[1], idx // (counts[0] * counts[1])
     pos = np.stack([origin[0] + ix * step_x, origin[1] + iy * step_y, rmax + iz * spacing], axis=1)
     margin = domain_margin(r, rmax)
     lo = [0.0 if periodic[a] else -margin for a in range(3)]
     hi = [size[a] if periodic[a] else size[a] + margin for a in range(3)]
-    if not c.get("top", True):
+    if not has_top:
         hi[2] = size[2] + max(0.1, 20 * rmax)
     axis = (0.5 * size[0], 0.5 * size[1])
     system = grain_system(r, threads, rng, radii, pos, walls, names_w, (lo, hi), periodic, axis,
-                           planar=c["kind"] == "quasi2d")
+                           planar=c.kind == "quasi2d")
     return Built(system=system, axis=axis, walls=names_w,
                  info={"builder": "granrust.scenes.box", "size": size, "periodic": list(periodic),
                        "domain": [lo, hi]})
 
 
-def domain_margin(r: dict, rmax: float) -> float:
+def domain_margin(r: ResolvedScene, rmax: float) -> float:
     """Room around a directly built container: grains bounce off its walls, which move by the drive amplitude."""
-    return max(10 * rmax, 5 * (r["drive"].get("amplitude", 0.0) or 0.0))
+    return max(10 * rmax, 5 * (getattr(r.drive, "amplitude", 0.0) or 0.0))
 
 
-def grain_system(r: dict, threads: int, rng: np.random.Generator, radii: np.ndarray, pos: np.ndarray,
+def grain_system(r: ResolvedScene, threads: int, rng: np.random.Generator, radii: np.ndarray, pos: np.ndarray,
                   walls: list, names_w: dict[str, int], domain: tuple[list[float], list[float]],
                   periodic: tuple[bool, bool, bool], axis: tuple[float, float], *, planar: bool = False) -> Any:
     """The System of a directly built container: the lattice ``pos`` lifted to where the
     drive has the container at t = 0, jittered sideways for a pour, with the scene's
     velocities and tracked observables. ``planar`` keeps the grains in their y plane."""
 
-    g, sim = r["grains"], r["simulation"]
+    g, sim = r.grains, r.simulation
     si = sections.grain_species_index(r)
-    species = r["species"][si]
+    species = r.species[si]
     motion = sections.motion(r)
     if motion is not None:
         pos += initial_displacement(motion) * np.asarray(motion.direction, dtype=float)
-    if g["fill"] == "pour":
-        jitter = 0.02 * float(radii.max()) * rng.uniform(-1.0, 1.0, size=(g["count"], 2))
+    if g.fill == "pour":
+        jitter = 0.02 * float(radii.max()) * rng.uniform(-1.0, 1.0, size=(g.count, 2))
         if planar:
             jitter[:, 1] = 0.0
         pos[:, :2] += jitter
-    vel = gaussian_velocities(g["count"], g["velocity_sigma"], sim["seed"] + 1) if g["velocity_sigma"] > 0 else None
+    vel = gaussian_velocities(g.count, g.velocity_sigma, sim.seed + 1) if g.velocity_sigma > 0 else None
     if vel is not None and planar:
         vel[:, 1] = 0.0
-    young = species["young"]
+    young = species.young
     track = sections.tracked(r)
     tracked_walls = []
     if "wall_force" in track:
-        wall = r["record"]["wall_force"]["wall"]
+        wall = r.record.observables["wall_force"].wall
         index = wall if isinstance(wall, int) else names_w.get(wall)
         if index is None or index >= len(walls):
             raise SceneError(f"[record].wall_force.wall = {wall!r}: the container's walls are "
@@ -141,16 +143,16 @@ def grain_system(r: dict, threads: int, rng: np.random.Generator, radii: np.ndar
     lo, hi = domain
     return System(
         positions=pos, radii=radii, contacts=sections.contacts(r), velocities=vel,
-        densities=species["density"], species=np.full(g["count"], si), walls=walls,
-        domain=(tuple(lo), tuple(hi)), periodic=periodic, drive=motion, dt=sim["dt"], threads=threads, convention=sim["convention"],
-        material=(young, species["poisson"]) if young is not None else None, **kwargs,
+        densities=species.density, species=np.full(g.count, si), walls=walls,
+        domain=(tuple(lo), tuple(hi)), periodic=periodic, drive=motion, dt=sim.dt, threads=threads, convention=sim.convention,
+        material=(young, species.poisson) if young is not None else None, **kwargs,
     )
 
 
-def seeded_radii(r: dict) -> tuple[np.random.Generator, np.ndarray]:
+def seeded_radii(r: ResolvedScene) -> tuple[np.random.Generator, np.ndarray]:
     """The scene's generator (for the pour's jitter) and the grains' radii: the species' size
     mix in its fractions, shuffled with the scene's seed as every builder does
     (:func:`granrust.scenes._common.grain_radii`)."""
     sizes = sections.grain_sizes(r)
-    radii = grain_radii(r["grains"]["count"], sizes["radius"], sizes["fractions"], r["simulation"]["seed"])
-    return np.random.default_rng(r["simulation"]["seed"]), radii
+    radii = grain_radii(r.grains.count, sizes["radius"], sizes["fractions"], r.simulation.seed)
+    return np.random.default_rng(r.simulation.seed), radii

@@ -42,6 +42,7 @@ from granrust.scenes.container import ConeCylinder
 from granrust.scenes.drive import initial_displacement, resolve_drive
 from granrust.materials import GRAIN_RADIUS, LID_MASS, TABLE_A1, TABLE_A3, ThesisParameters
 from granrust.scenes.pouring import FunnelColumn, PourResult, ke_threshold, pour, settle
+from granrust.resolved import ResolvedScene
 from granrust.scenes import sections
 from granrust.scenes.scene import Built, Scene
 from granrust.scenes.vane import DRIVE_TORQUE, VaneGeometry
@@ -284,27 +285,26 @@ def _settle_lid(system: System, container: ConeCylinder, params: ThesisParameter
                "final_mean_kinetic_energy": ke, "ke_threshold": ke_threshold(system.mass, system.radius)}
 
 
-def build_cone_cylinder(r: dict, threads: int) -> Built:
+def build_cone_cylinder(r: ResolvedScene, threads: int) -> Built:
     """The builder of ``[container].kind = "cone_cylinder"``: :func:`vibrated_cylinder` with
     the resolved scene's sections (``[container]``, ``[grains]``, ``[vane]``, ``[lid]``, the
     drive, the contact tables, ``[simulation]``)."""
-    c, g, vane, lid = r["container"], r["grains"], r["vane"], r["lid"]
+    c, g, vane, lid = r.container, r.grains, r.vane, r.lid
     sections.refuse(r, "grains", {"fill": "pour", "velocity_sigma": 0.0},
                     "the cone-based cylinder is filled by pouring grains from rest (sec. 2.2.1)")
     if lid is not None:
         sections.refuse(r, "lid", {"height": None}, "granrust.scenes.vibrated_cylinder settles the lid on the "
                                                     "bed; leave height out")
     kwargs = dict(sections.builder_arguments(r, threads), **sections.grain_sizes(r),
-                  **sections.tracking_arguments(r, "vibrated_cylinder"), n_grains=g["count"],
-                  container=ConeCylinder(diameter=c["diameter"], height=c["height"], volume=c["volume"]),
-                  top=c["top"], lid=None if lid is None else lid["mass"])
+                  **sections.tracking_arguments(r, "vibrated_cylinder"), n_grains=g.count,
+                  container=ConeCylinder(diameter=c.diameter, height=c.height, volume=c.volume),
+                  top=c.top, lid=None if lid is None else lid.mass)
     if vane is not None:
-        kwargs.update(vane=vane["mode"], vane_angle=vane["angle"], vane_centre=vane["centre"],
-                      vane_geometry=VaneGeometry(n_long=vane["n_long"], n_high=vane["n_high"],
-                                                 sphere_radius=vane["sphere_radius"],
-                                                 sphere_mass=vane["sphere_mass"]))
-        if vane["mode"] == "torque":
-            kwargs["torque"] = vane["torque"]
+        kwargs.update(vane=vane.mode, vane_angle=vane.angle, vane_centre=vane.centre,
+                      vane_geometry=VaneGeometry(n_long=vane.n_long, n_high=vane.n_high,
+                                                 sphere_radius=vane.sphere_radius, sphere_mass=vane.sphere_mass))
+        if vane.mode == "torque":
+            kwargs["torque"] = vane.torque
     return sections.built(vibrated_cylinder(**kwargs), "vibrated_cylinder")
 
 

@@ -31,6 +31,7 @@ from granrust.scenes.hexagonal import LAYOUTS, hexagonal_layer
 from granrust.scenes.packing import gaussian_velocities
 from granrust.materials import GRAIN_RADIUS, LID_MASS, TABLE_A2, ThesisParameters
 from granrust.scenes.pouring import BoxColumn, ke_threshold, pour, settle
+from granrust.resolved import ResolvedScene
 from granrust.scenes import sections
 from granrust.scenes.box import build_plane_container
 from granrust.scenes.scene import Built, Scene
@@ -298,42 +299,42 @@ def periodic_box(
                  lid_wall=len(walls) if lid_body is not None else None, preparation=preparation)
 
 
-def build_quasi2d(r: dict, threads: int) -> Built:
+def build_quasi2d(r: ResolvedScene, threads: int) -> Built:
     """The builder of ``[container].kind = "quasi2d"``: :func:`quasi2d_layer` with the
     resolved scene's sections (``fill = "hex"``: the crystal with ``[grains].defects``;
     ``"pour"``: the random layer of the grain species' size mix), or the plane-wall lattice
     of :func:`granrust.scenes.box.build_plane_container` for ``fill = "lattice"``."""
-    c, g = r["container"], r["grains"]
-    if g["fill"] == "lattice":
+    c, g = r.container, r.grains
+    if g.fill == "lattice":
         return build_plane_container(r, threads)
     sp = sections.grain_species(r)
     kwargs = dict(sections.builder_arguments(r, threads), **sections.tracking_arguments(r, "quasi2d_layer"),
-                  periodic_x=c["periodic_x"], width=c["width"], gap=c["gap"])
-    if c["height"] is not None:
-        kwargs["height"] = c["height"]
-    if g["fill"] == "hex":
-        if len(sp["radii"]) != 1:
-            raise SceneError(f"[grains].fill = 'hex' needs a monodisperse species ('{sp['name']}' has radii "
-                             f"{sp['radii']})")
-        kwargs.update(packing=g["defects"], radius=sp["radii"][0])
-        if g["velocity_sigma"] is not None:
-            kwargs["sigma"] = g["velocity_sigma"]
+                  periodic_x=c.periodic_x, width=c.width, gap=c.gap)
+    if c.height is not None:
+        kwargs["height"] = c.height
+    if g.fill == "hex":
+        if len(sp.radii) != 1:
+            raise SceneError(f"[grains].fill = 'hex' needs a monodisperse species ('{sp.name}' has radii "
+                             f"{list(sp.radii)})")
+        kwargs.update(packing=g.defects, radius=sp.radii[0])
+        if g.velocity_sigma is not None:
+            kwargs["sigma"] = g.velocity_sigma
     else:
         sections.refuse(r, "grains", {"velocity_sigma": 0.0}, "the random layer is poured from rest (sec. 5.1.1)")
         sizes = sections.grain_sizes(r)
-        kwargs.update(packing="random", n_grains=g["count"], radii=list(sp["radii"]), fractions=sizes["fractions"])
+        kwargs.update(packing="random", n_grains=g.count, radii=list(sp.radii), fractions=sizes["fractions"])
     return sections.built(quasi2d_layer(**kwargs), "quasi2d_layer")
 
 
-def build_periodic_box(r: dict, threads: int) -> Built:
+def build_periodic_box(r: ResolvedScene, threads: int) -> Built:
     """The builder of ``[container].kind = "periodic_box"``: :func:`periodic_box` with the
     resolved scene's sections (its pour), or the plane-wall lattice of
     :func:`granrust.scenes.box.build_plane_container` for ``fill = "lattice"``."""
-    c, g = r["container"], r["grains"]
-    if g["fill"] == "lattice":
+    c, g = r.container, r.grains
+    if g.fill == "lattice":
         return build_plane_container(r, threads)
     sections.refuse(r, "grains", {"velocity_sigma": 0.0}, "the box is filled by pouring grains from rest")
     kwargs = dict(sections.builder_arguments(r, threads), **sections.grain_sizes(r),
-                  **sections.tracking_arguments(r, "periodic_box"), n_grains=g["count"], size=tuple(c["size"][:2]),
-                  top=c["size"][2] if c["top"] else None)
+                  **sections.tracking_arguments(r, "periodic_box"), n_grains=g.count, size=tuple(c.size[:2]),
+                  top=c.size[2] if c.top else None)
     return sections.built(periodic_box(**kwargs), "periodic_box")

@@ -17,6 +17,7 @@ import numpy as np
 from granrust.errors import SceneError
 
 if TYPE_CHECKING:
+    from granrust.resolved import MeshContainer, ResolvedScene
     from granrust.scenes.scene import Built
 
 
@@ -145,18 +146,18 @@ def read_mesh_file(path: Path, where: str) -> tuple[str, np.ndarray, np.ndarray]
     return hashlib.sha256(data).hexdigest(), vertices, triangles
 
 
-def container_mesh(container: dict) -> tuple[np.ndarray, np.ndarray]:
+def container_mesh(container: MeshContainer) -> tuple[np.ndarray, np.ndarray]:
     """The container's mesh (scaled to m), after checking that the file is the one the
     scene was resolved with (a resumed run must see the same walls)."""
-    where = f"[container].path = {container['path']!r}"
-    digest, vertices, triangles = read_mesh_file(Path(container["path"]), where)
-    if digest != container["sha256"]:
+    where = f"[container].path = {container.path!r}"
+    digest, vertices, triangles = read_mesh_file(Path(container.path), where)
+    if digest != container.sha256:
         raise SceneError(f"{where}: the mesh file changed since the scene was resolved "
-                         f"(sha256 {digest[:12]}..., expected {container['sha256'][:12]}...)")
-    return vertices * container["scale"], triangles
+                         f"(sha256 {digest[:12]}..., expected {container.sha256[:12]}...)")
+    return vertices * container.scale, triangles
 
 
-def build_mesh(r: dict, threads: int) -> Built:
+def build_mesh(r: ResolvedScene, threads: int) -> Built:
     """A container given as a triangle mesh (STL), moved as a whole by the drive. Grains
     start on a simple cubic lattice over the mesh's bounding box, at the sites inside the
     container (:func:`granrust.scenes.mesh.inside_sites`) from the bottom up: ``pour``
@@ -168,18 +169,18 @@ def build_mesh(r: dict, threads: int) -> Built:
     from granrust.scenes.scene import Built
     from granrust.system import MeshWall
 
-    c, g = r["container"], r["grains"]
+    c, g = r.container, r.grains
     rng, radii = seeded_radii(r)
     rmax = float(radii.max())
     vertices, triangles = container_mesh(c)
-    spacing = 2 * rmax * (1.05 if g["fill"] == "pour" else 1.001)
+    spacing = 2 * rmax * (1.05 if g.fill == "pour" else 1.001)
     sites = inside_sites(vertices, triangles, spacing, 1.001 * rmax)
-    if len(sites) < g["count"]:
-        raise SceneError(f"[grains].count = {g['count']} does not fit in the mesh container {c['path']}: room for "
+    if len(sites) < g.count:
+        raise SceneError(f"[grains].count = {g.count} does not fit in the mesh container {c.path}: room for "
                          f"{len(sites)} grains at a lattice spacing of {spacing:g} m")
-    pos = sites[: g["count"]].copy()
-    wall = MeshWall(vertices=vertices, triangles=triangles, params=sections.params(c["walls"]),
-                    tangential=c["walls"]["tangential"], arm=c["walls"]["arm"], driven=r["drive"]["kind"] != "none")
+    pos = sites[: g.count].copy()
+    wall = MeshWall(vertices=vertices, triangles=triangles, params=sections.params(c.walls),
+                    tangential=c.walls.tangential, arm=c.walls.arm, driven=r.drive.kind != "none")
     margin = domain_margin(r, rmax)
     lo_m, hi_m = np.min(vertices, axis=0), np.max(vertices, axis=0)
     lo = [float(x) - margin for x in lo_m]

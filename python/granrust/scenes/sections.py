@@ -1,7 +1,7 @@
-"""Reading a resolved scene file (:func:`granrust.scenefile.resolve`) for the builders.
+"""Reading a resolved scene (:class:`granrust.resolved.ResolvedScene`) for the builders.
 
 Each container kind has one builder (:data:`granrust.scenes.BUILDERS`) that takes the
-resolved scene's sections whole; the helpers here turn a section into the objects the
+resolved scene's typed sections whole; the helpers here turn a section into the objects the
 builders and :class:`granrust.System` take: the drive, contact parameters, the grain
 species, the appendix-A table with the scene's values, the accumulators to switch on.
 """
@@ -14,88 +14,88 @@ import numpy as np
 from granrust.errors import SceneError
 from granrust.materials import TABLES, ContactParams, ThesisParameters
 from granrust.observables import TRACKERS
+from granrust.resolved import ContactSection, ResolvedScene, SpeciesSection, WallsSection
 from granrust.scenes.scene import Built, Scene
 from granrust.system import Motion, NoiseMotion, SineMotion
 
 
-def motion(r: dict) -> Motion | None:
+def motion(r: ResolvedScene) -> Motion | None:
     """The container's drive of ``[drive]`` (None for ``kind = "none"``); the noise's seed is
     ``[drive].seed + [simulation].seed``."""
-    d = r["drive"]
-    if d["kind"] == "sine":
-        return SineMotion(amplitude=d["amplitude"], frequency=d["frequency"], phase=d["phase"])
-    if d["kind"] == "noise":
-        return NoiseMotion(gamma=d["gamma"], band=tuple(d["band"]), seed=d["seed"] + r["simulation"]["seed"])
+    d = r.drive
+    if d.kind == "sine":
+        return SineMotion(amplitude=d.amplitude, frequency=d.frequency, phase=d.phase)
+    if d.kind == "noise":
+        return NoiseMotion(gamma=d.gamma, band=tuple(d.band), seed=d.seed + r.simulation.seed)
     return None
 
 
-def params(row: Mapping) -> ContactParams:
+def params(row: ContactSection | WallsSection) -> ContactParams:
     """The contact parameters of a ``[[contact]]`` entry or of ``[container].walls``."""
-    return ContactParams(**{k: row[k] for k in ("kn", "kt", "gamma_n", "gamma_t", "mu")}, alpha_n=row.get("alpha_n", 0.0))
+    return ContactParams(kn=row.kn, kt=row.kt, gamma_n=row.gamma_n, gamma_t=row.gamma_t, mu=row.mu,
+                         alpha_n=row.alpha_n)
 
 
-def contacts(r: dict) -> dict[tuple[int, int], ContactParams]:
+def contacts(r: ResolvedScene) -> dict[tuple[int, int], ContactParams]:
     """The pair table over species indices, from ``[[contact]]``."""
-    names = [s["name"] for s in r["species"]]
-    return {(names.index(c["pair"][0]), names.index(c["pair"][1])): params(c) for c in r["contact"]}
+    names = [s.name for s in r.species]
+    return {(names.index(c.pair[0]), names.index(c.pair[1])): params(c) for c in r.contact}
 
 
-def grain_species_index(r: dict) -> int:
-    return [s["name"] for s in r["species"]].index(r["grains"]["species"])
+def grain_species_index(r: ResolvedScene) -> int:
+    return [s.name for s in r.species].index(r.grains.species)
 
 
-def grain_species(r: dict) -> dict:
+def grain_species(r: ResolvedScene) -> SpeciesSection:
     """The ``[[species]]`` entry the grains are made of (``[grains].species``)."""
-    return r["species"][grain_species_index(r)]
+    return r.species[grain_species_index(r)]
 
 
-def tracked(r: dict) -> list[str]:
+def tracked(r: ResolvedScene) -> list[str]:
     """The recorded observables that accumulate every step (switched on at the build)."""
-    return [name for name in TRACKERS if name in r["record"]]
+    return [name for name in TRACKERS if name in r.record.observables]
 
 
-def thesis_parameters(r: dict) -> ThesisParameters:
+def thesis_parameters(r: ResolvedScene) -> ThesisParameters:
     """The scene's appendix-A table with the scene's values put in (only those that differ
     from the table, so that the builder's provenance notes stay where nothing changed)."""
-    base = TABLES[r["table"]]
+    base = TABLES[r.table]
     sp = grain_species(r)
-    name = sp["name"]
-    grain = next(c for c in r["contact"] if c["pair"] == [name, name])
-    changes: dict[str, Any] = {"grain": params(grain), "wall": params(r["container"]["walls"]),
-                               "density": sp["density"], "dt": r["simulation"]["dt"],
-                               "t_ray": r["simulation"]["rayleigh_time"]}
-    if sp["young"] is not None:
-        changes.update(young=sp["young"], poisson=sp["poisson"])
+    changes: dict[str, Any] = {"grain": params(r.contact_of(sp.name, sp.name)), "wall": params(r.container.walls),
+                               "density": sp.density, "dt": r.simulation.dt, "t_ray": r.simulation.rayleigh_time}
+    if sp.young is not None:
+        changes.update(young=sp.young, poisson=sp.poisson)
     changes = {k: v for k, v in changes.items() if getattr(base, k) != v}
     return base.with_(**changes) if changes else base
 
 
-def grain_sizes(r: dict) -> dict[str, Any]:
+def grain_sizes(r: ResolvedScene) -> dict[str, Any]:
     """The grain species' radius (one, or the list of a size mix) and number fractions, as
     the thesis builders take them."""
     sp = grain_species(r)
-    if len(sp["radii"]) == 1:
-        return {"radius": sp["radii"][0], "fractions": None}
-    return {"radius": list(sp["radii"]), "fractions": list(sp["fractions"])}
+    if len(sp.radii) == 1:
+        return {"radius": sp.radii[0], "fractions": None}
+    return {"radius": list(sp.radii), "fractions": list(sp.fractions)}
 
 
-def builder_arguments(r: dict, threads: int) -> dict[str, Any]:
+def builder_arguments(r: ResolvedScene, threads: int) -> dict[str, Any]:
     """The arguments every thesis builder takes, from ``[simulation]``, ``[drive]``, the
     contact tables and ``[container].walls``."""
-    sim, walls = r["simulation"], r["container"]["walls"]
+    sim, walls = r.simulation, r.container.walls
     drive = motion(r)
-    return {"drive": drive if drive is not None else "static", "seed": sim["seed"], "dt": sim["dt"],
-            "threads": threads, "params": thesis_parameters(r), "convention": sim["convention"],
-            "tangential_walls": walls["tangential"], "wall_arm": walls["arm"]}
+    return {"drive": drive if drive is not None else "static", "seed": sim.seed, "dt": sim.dt,
+            "threads": threads, "params": thesis_parameters(r), "convention": sim.convention,
+            "tangential_walls": walls.tangential, "wall_arm": walls.arm}
 
 
-def tracking_arguments(r: dict, builder: str) -> dict[str, Any]:
+def tracking_arguments(r: ResolvedScene, builder: str) -> dict[str, Any]:
     """The ``track`` argument of a thesis builder for the recorded accumulating observables;
     they track the bottom wall's force only."""
     track = tracked(r)
     if not track:
         return {}
-    wall = r["record"].get("wall_force", {}).get("wall", "bottom")
+    entry = r.record.observables.get("wall_force")
+    wall = "bottom" if entry is None else entry.wall
     if wall not in ("bottom", 0):
         raise SceneError(f"[record].wall_force.wall = {wall!r}: granrust.scenes.{builder} tracks the bottom "
                          "wall only (\"bottom\" or 0)")
@@ -125,10 +125,11 @@ def plain(value: Any) -> Any:
     return repr(value)
 
 
-def refuse(r: dict, section: str, keys: Mapping[str, Any], why: str) -> None:
+def refuse(r: ResolvedScene, section: str, keys: Mapping[str, Any], why: str) -> None:
     """Refuse the keys of ``[section]`` that the container's builder cannot honour: each
     ``key: default`` whose resolved value is not the default is an error naming it."""
-    values = r[section] or {}
+    values = getattr(r, section)
     for key, default in keys.items():
-        if values.get(key) != default:
-            raise SceneError(f"[{section}].{key} = {values.get(key)!r}: {why}")
+        value = getattr(values, key, None)
+        if value != default:
+            raise SceneError(f"[{section}].{key} = {value!r}: {why}")
