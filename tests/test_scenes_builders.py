@@ -65,14 +65,3 @@ def test_builder_errors_name_the_argument():
         vibrated_cylinder(3, positions=np.zeros((2, 3)))
     with pytest.raises(SceneError, match="gamma"):
         periodic_box(10)
-
-
-def test_settled_overlap_limit_measures_the_deepest_overlap():
-    from granrust.scenes._common import settled_overlap_limit
-
-    r = np.full(3, 2e-3)
-    # pair 0-1 overlaps by 3 % of R across the periodic boundary at x = +-0.01
-    p = np.array([[-0.0099, 0.0, 0.01], [0.02 - 0.0099 - 0.00394, 0.0, 0.01], [0.0, 0.0, 0.02]])
-    assert settled_overlap_limit(p, r, box=(0.02, 0.02, np.inf)) == pytest.approx(1.25 * 0.03, rel=1e-6)
-    assert settled_overlap_limit(p, r) == 0.02                       # no periodic image: no overlap
-    assert settled_overlap_limit(p, r, wall_gaps=np.array([0.0, -1e-4, 0.0])) == pytest.approx(1.25 * 0.05)

@@ -24,8 +24,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from granrust.errors import SceneError
-from granrust.scenes._common import (DEFAULT_OVERLAP_LIMIT, check_arrays, grain_radii, kernel_class,
-                                     settled_overlap_limit, sphere_volume, tracking)
+from granrust.scenes._common import check_arrays, grain_radii, kernel_class, sphere_volume, tracking
 from granrust.scenes.drive import initial_displacement, resolve_drive
 from granrust.scenes.hexagonal import LAYOUTS, hexagonal_layer
 from granrust.scenes.packing import gaussian_velocities
@@ -94,7 +93,11 @@ def quasi2d_layer(
     Walls in the system's order: 0 bottom plate (driven), 1 top wall, 2 and 3 the
     vertical walls at y = 0 and y = 2 R_max (no tangential interaction), then, with
     ``periodic_x=False``, the hard walls at x = -L/2 and +L/2 (tangential on, the
-    grain-boundary parameters). ``width`` defaults to 2 R per_row (36 mm) for the
+    grain-boundary parameters). The random layer is poured without its top wall, which
+    is added after the pour and so comes last: 0 bottom, 1 and 2 the vertical walls,
+    (3, 4 the x walls), then the top. Its preparation is one system's history (pour, top
+    wall, the drive switched on, :meth:`granrust.System.set_drive`): the grains keep their
+    contact histories from the pour into the run. ``width`` defaults to 2 R per_row (36 mm) for the
     crystal and 32 mm for ``packing="random"``; ``gap`` (the distance between the vertical
     walls) defaults to 2 R_max (sec. 5.1.1). ``tangential_walls=False`` switches the
     tangential interaction of the plate, the top and the x walls off, ``wall_arm`` sets
@@ -145,20 +148,26 @@ def quasi2d_layer(
     periodic = (periodic_x, False, False)
     material = (params.young, params.poisson)
     preparation: dict[str, Any] = {}
+    tracked = tracking(track, 0, (0.0, 0.5 * gap), track_walls)  # refuses unknown names before the pour
+    run_domain = ((-0.5 * width, -gap, -gap), (0.5 * width, 2 * gap, height + gap))
     if packing == "random":
         volume = sphere_volume(grain_r)
         z_top = volume / (0.15 * width * gap) + 2 * r_max
         region = BoxColumn(lo=(-0.5 * width, 0.0, 0.0), hi=(0.5 * width, gap, z_top),
                            shrink=(not periodic_x, True, True), gap=(0.02 * r_max, 0.0, 0.02 * r_max))
         domain = ((-0.5 * width, -gap, -gap), (0.5 * width, 2 * gap, z_top + 2 * r_max))
-        result, _ = pour(grain_r, region, walls_for(False, False), seed=seed, contacts=params.grain,
-                         densities=params.density, domain=domain, periodic=periodic, dt=dt, material=material,
-                         threads=threads, max_time=max_pour_time, system_kwargs={"convention": convention})
-        positions, velocities, omegas = result.positions, result.velocities, result.omegas
+        result, system = pour(grain_r, region, walls_for(False, False), seed=seed, contacts=params.grain,
+                              densities=params.density, domain=domain, periodic=periodic, dt=dt, material=material,
+                              threads=threads, max_time=max_pour_time, system_kwargs={"convention": convention})
         preparation["pour"] = result.as_dict()
-        top_grain = float(np.max(positions[:, 2] + grain_r))
+        top_grain = float(np.max(system.position[:, 2] + grain_r))
         if top_grain > height:
             raise SceneError(f"height = {height}: the poured layer reaches {top_grain:.4g} m")
+        # one system's history: the top wall on, the room of the run, the drive on
+        system.add_wall(PlaneWall(point=(0.0, 0.0, height), normal=(0.0, 0.0, -1.0), **hard))
+        system.set_domain(run_domain)
+        _start_plate(system, motion, shift, tracked)
+        walls = list(system.walls)
     else:
         positions = layer.positions.copy()
         positions[:, 1] = 0.5 * gap  # midway between the vertical walls
@@ -171,13 +180,14 @@ def quasi2d_layer(
                                      "source": "sec. 5.1.1 (Gaussian, zero mean, small)"}
         if layer.height > height:
             raise SceneError(f"height = {height}: the crystal is {layer.height:.4g} m tall")
-    positions = np.array(positions, dtype=np.float64)
-    positions[:, 2] += shift
-    walls = walls_for(motion is not None, True)
-    system = System(positions, grain_r, contacts=params.grain, velocities=velocities, omegas=omegas,
-                    densities=params.density, walls=walls, drive=motion, dt=dt, material=material, threads=threads,
-                    domain=((-0.5 * width, -gap, -gap), (0.5 * width, 2 * gap, height + gap)), periodic=periodic,
-                    convention=convention, max_initial_overlap=0.02, **tracking(track, 0, (0.0, 0.5 * gap), track_walls))
+        # the crystal is placed, not poured: built as it starts, lifted with the plate
+        positions = np.array(positions, dtype=np.float64)
+        positions[:, 2] += shift
+        walls = walls_for(motion is not None, True)
+        system = System(positions, grain_r, contacts=params.grain, velocities=velocities, omegas=omegas,
+                        densities=params.density, walls=walls, drive=motion, dt=dt, material=material,
+                        threads=threads, domain=run_domain, periodic=periodic, convention=convention,
+                        max_initial_overlap=0.02, **tracked)
     resolved["dt"] = system.resolved_dt
     resolved["n_grains"] = system.n
     return Scene(name="quasi2d_layer", system=system, walls=tuple(walls), axis=(0.0, 0.5 * gap), bottom_wall=0,
@@ -217,7 +227,9 @@ def periodic_box(
 
     Walls: 0 the bottom plate (driven), 1 the static top wall at ``top`` if given. ``lid``
     (True for 218 g, or a mass in kg) puts a lid on the settled packing, settled again
-    before the drive starts. The box spans ``[-Lx/2, Lx/2) x [-Ly/2, Ly/2)``. ``track``:
+    before the drive starts. The preparation is one system's history (pour, top wall, lid,
+    the drive switched on, :meth:`granrust.System.set_drive`): the grains keep their contact
+    histories from the pour into the run. The box spans ``[-Lx/2, Lx/2) x [-Ly/2, Ly/2)``. ``track``:
     accumulating observables, as in :func:`~granrust.scenes.vibrated_cylinder`;
     ``tangential_walls``, ``wall_arm``: the plate's and top wall's tangential interaction
     and lever arm (:class:`~granrust.system.PlaneWall`).
@@ -242,54 +254,44 @@ def periodic_box(
     hard = dict(params=params.wall, tangential=tangential_walls, arm=wall_arm)
     bottom = lambda driven: PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), driven=driven, **hard)  # noqa: E731
     preparation: dict[str, Any] = {}
-    settled_by_kernel = positions is None or lid_mass is not None
+    tracked = tracking(track, 0, (0.0, 0.0), track_walls)  # refuses unknown names before the pour
     if positions is None:
         z_top = sphere_volume(radii) / (INSERTION_FRACTION * lx * ly) + 2 * r_max
         region = BoxColumn(lo=(*lo_xy, 0.0), hi=(*hi_xy, z_top), shrink=(False, False, True), gap=(0.0, 0.0, 0.02 * r_max))
         domain = ((*lo_xy, -2 * r_max), (*hi_xy, z_top + 2 * r_max))
-        result, _ = pour(radii, region, [bottom(False)], seed=seed, contacts=params.grain, densities=params.density,
-                         domain=domain, periodic=periodic, dt=dt, material=material, threads=threads,
-                         max_time=max_pour_time, system_kwargs={"convention": convention})
-        positions, velocities, omegas = result.positions, result.velocities, result.omegas
+        result, system = pour(radii, region, [bottom(False)], seed=seed, contacts=params.grain,
+                              densities=params.density, domain=domain, periodic=periodic, dt=dt, material=material,
+                              threads=threads, max_time=max_pour_time, system_kwargs={"convention": convention})
         preparation["pour"] = result.as_dict()
-    grains_top = float(np.max(positions[:, 2] + radii, initial=0.0))
-    lid_height = None
-    if lid_mass is not None:
-        Lid = kernel_class("Lid")
-        lid_height = grains_top
+    else:
+        top_given = float(np.max(positions[:, 2] + radii, initial=0.0))
         system = System(positions, radii, contacts=params.grain, velocities=velocities, omegas=omegas,
                         densities=params.density, walls=[bottom(False)], dt=dt, material=material, threads=threads,
-                        domain=((*lo_xy, -2 * r_max), (*hi_xy, grains_top + headroom)), periodic=periodic,
-                        convention=convention, lid=Lid(height=lid_height, mass=lid_mass, params=params.lid),
-                        max_initial_overlap=settled_overlap_limit(positions, radii, positions[:, 2] - radii,
-                                                                  box=(lx, ly, np.inf)))
-        settled, ke = settle(system, threshold=ke_threshold(system.mass, radii), max_time=max_pour_time,
-                             min_time=0.02)
-        lid_height = float(system.observe("lid")["z"])
-        positions, velocities, omegas = system.position, system.velocity, system.omega
-        preparation["lid"] = {"initial_height": grains_top, "settled_height": lid_height, "settled": settled,
-                              "final_mean_kinetic_energy": ke, "simulated_time": system.time}
-    positions = np.array(positions, dtype=np.float64)
-    positions[:, 2] += shift
-    walls = [bottom(motion is not None)]
+                        domain=((*lo_xy, -2 * r_max), (*hi_xy, top_given + headroom)), periodic=periodic,
+                        convention=convention)
+    # one system's history: the top wall, the lid settled on the packing, the room of the
+    # run, the plate lifted to its t = 0 position with the grains, the drive on, the clock from 0
+    grains_top = float(np.max(system.position[:, 2] + radii, initial=0.0))
     if top is not None:
         if top <= grains_top + shift:
             raise SceneError(f"top = {top}: the packing reaches {grains_top + shift:.4g} m")
-        walls.append(PlaneWall(point=(0.0, 0.0, float(top)), normal=(0.0, 0.0, -1.0), **hard))
-    kwargs: dict[str, Any] = {}
-    lid_body = None
+        system.add_wall(PlaneWall(point=(0.0, 0.0, float(top)), normal=(0.0, 0.0, -1.0), **hard))
+    lid_height = None
     if lid_mass is not None:
-        lid_body = kernel_class("Lid")(height=lid_height + shift, mass=lid_mass, params=params.lid)
-        kwargs["lid"] = lid_body
-        resolved["lid"] = {"mass": lid_mass, "height": lid_height + shift, "mass_source": "sec. 6.2"}
+        system.add_lid(kernel_class("Lid")(height=grains_top, mass=lid_mass, params=params.lid))
+        start = system.time
+        settled, ke = settle(system, threshold=ke_threshold(system.mass, radii), max_time=max_pour_time,
+                             min_time=0.02)
+        lid_height = float(system.observe("lid")["z"])
+        preparation["lid"] = {"initial_height": grains_top, "settled_height": lid_height, "settled": settled,
+                              "final_mean_kinetic_energy": ke, "simulated_time": system.time - start}
     z_hi = (top + r_max) if top is not None else max(grains_top, lid_height or 0.0) + headroom
-    system = System(positions, radii, contacts=params.grain, velocities=velocities, omegas=omegas,
-                    densities=params.density, walls=walls, drive=motion, dt=dt, material=material, threads=threads,
-                    domain=((*lo_xy, -2 * r_max), (*hi_xy, z_hi)), periodic=periodic, convention=convention,
-                    max_initial_overlap=(settled_overlap_limit(positions, radii, positions[:, 2] - shift - radii,
-                                                               box=(lx, ly, np.inf))
-                                         if settled_by_kernel else DEFAULT_OVERLAP_LIMIT),
-                    **kwargs, **tracking(track, 0, (0.0, 0.0), track_walls))
+    system.set_domain(((*lo_xy, -2 * r_max), (*hi_xy, z_hi)))
+    _start_plate(system, motion, shift, tracked)
+    walls = list(system.walls)
+    lid_body = system.lid
+    if lid_body is not None:
+        resolved["lid"] = {"mass": lid_mass, "height": lid_body.height, "mass_source": "sec. 6.2"}
     resolved["dt"] = system.resolved_dt
     observables = ["center_of_mass", "kinetic_energy", "coordination", "wall_force", "energy_balance"]
     if lid_body is not None:
@@ -297,6 +299,23 @@ def periodic_box(
     return Scene(name="periodic_box", system=system, walls=tuple(walls), axis=(0.0, 0.0), bottom_wall=0,
                  drive=motion, resolved=resolved, observables=tuple(observables), lid=lid_body,
                  lid_wall=len(walls) if lid_body is not None else None, preparation=preparation)
+
+
+def _start_plate(system: System, motion: Motion | None, shift: float, tracked: dict) -> None:
+    """Switch the plate's drive on at t = 0 on a settled system, keeping its contacts: the
+    drive has the plate at ``shift`` then (A for the cosine), so the grains (and the lid) move
+    by ``shift`` with it. Of the two moves, the one that presses the grains onto the plate
+    goes first, so that no contact with the plate opens (and loses its shear history) in
+    between. Then the trackers start and the clock counts from 0."""
+    system.restart_clock(0.0)  # the drive starts at t = 0
+    if motion is not None and shift < 0:
+        system.translate((0.0, 0.0, shift))
+    if motion is not None:
+        system.set_drive(motion, driven=[0])
+    if motion is not None and shift > 0:
+        system.translate((0.0, 0.0, shift))
+    system.set_tracking(**tracked)
+    system.restart_clock(0.0)
 
 
 def build_quasi2d(r: ResolvedScene, threads: int) -> Built:
