@@ -1,17 +1,17 @@
-"""Scene files (TOML): schema, validation, thesis defaults, and the scene -> System build.
+"""Scene files (TOML): schema, validation, thesis defaults, and the dispatch to a builder.
 
 A scene file describes everything a run needs; ``docs/scene-format.md`` is the reference of
 every key. :func:`load` parses and validates the file *before anything runs*: unknown keys
 (with a "did you mean" suggestion), wrong types, missing required values and out-of-range
 numbers raise :class:`granrust.errors.SceneError` naming the key, e.g.
 ``[grains].count = -5: must be a positive integer``. The result is a :class:`Scene` holding
-the text as given and the *resolved* scene (every omitted value filled with its thesis
-default, appendix A table A.1), which the driver writes to the run file.
+the text as given and the typed resolved scene (:class:`granrust.resolved.ResolvedScene`, one
+frozen dataclass per section, every omitted value filled with its thesis default, appendix
+A), whose dict form the driver writes to the run file.
 
-:func:`build` turns a resolved scene into a :class:`Built` (a :class:`granrust.System` plus
-the metadata the driver needs: axis of the container, the bottom wall's index). Containers
-are built by the scene builders of :mod:`granrust.scenes` when they are available; the plane-
-walled containers (``box``, ``periodic_box``, ``quasi2d``) have a direct path here.
+:func:`build` hands the resolved scene to its container kind's one builder
+(:data:`granrust.scenes.BUILDERS`), which returns a :class:`Built` (a :class:`granrust.System`
+plus the metadata the driver needs: axis of the container, the bottom wall's index).
 """
 from __future__ import annotations
 
@@ -631,7 +631,7 @@ def _resolve_simulation(raw: Any, species: tuple[SpeciesSection, ...],
 def _rayleigh_time(species: tuple[SpeciesSection, ...], contact: tuple[ContactSection, ...]) -> float:
     """Rayleigh time (eq. 2.6) of the smallest grain, with its species' material if given,
     else Young's modulus inferred from the self-contact kn through eq. 2.5 (as System does)."""
-    from granrust.system import rayleigh_time
+    from granrust import _core  # eq. 2.6 is the kernel's; asked directly, not through System's wrapper
 
     best = None
     for i, s in enumerate(species):
@@ -642,7 +642,7 @@ def _rayleigh_time(species: tuple[SpeciesSection, ...], contact: tuple[ContactSe
     s = species[i]
     kn = next(c.kn for c in contact if c.pair == (s.name, s.name))
     young, poisson = rayleigh_material(None if s.young is None else (s.young, s.poisson), kn)
-    return rayleigh_time(r, s.density, young, poisson)
+    return _core.rayleigh_time(r, s.density, young, poisson)
 
 
 def _resolve_record(raw: Any, dt: float, container: Container, grains: GrainsSection, vane: VaneSection | None,
