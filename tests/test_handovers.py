@@ -11,10 +11,16 @@ dict, list, tuple, dataclass or granrust object, or a float array) as the bare n
 an object not seen carrying it before: passing on the same section object is not a
 hand-over; unpacking the number into a keyword or re-packing it into a new object is.
 
+Dataclasses' generated ``__init__`` count as calls in their class's module, and an object a
+call hands back (or a constructor makes) holding the value is a carrier from then on. A call
+that gets the number bare and hands back nothing holding it is a check or a question
+(``check_pour_width``, ``rayleigh_material``), not a hand-over; so are the kernel's queries
+(``_core.rayleigh_time``). Values are matched by equality, so a number derived from
+another that happens to equal the sentinel counts too (conservative).
+
 The road is the sequence of files of those calls, the calls in one file after one another
 making one stop (a module's own helpers are its business); the hand-overs are the arrows
-between the stops, the last one into the kernel. Queries of the kernel that return
-(``_core.rayleigh_time``) are side trips, not stops. ARCHITECTURE.md ("From a scene file to
+between the stops, the last one into the kernel. ARCHITECTURE.md ("From a scene file to
 the kernel") has the table of roads this test measures.
 """
 from __future__ import annotations
@@ -99,41 +105,75 @@ def kernel_proxy(real: types.ModuleType) -> types.SimpleNamespace:
     return proxy
 
 
-def road(data: dict, value: float) -> list[tuple[str, str]]:
-    """The calls (function, file) that take ``value`` over, from loading ``data`` to the kernel's System."""
-    calls: list[tuple[str, str]] = []
+@dataclasses.dataclass
+class Call:
+    """A call that took the value over."""
+
+    function: str
+    file: str
+    bare: bool  #: it got the value only as the bare number
+    returned: bool | None = None  #: whether what it returned held the value (None: still running)
+
+    @property
+    def query(self) -> bool:
+        """A check or a question (the number in, something else out): not a hand-over."""
+        return self.bare and self.returned is False
+
+
+def road(data: dict, value: float) -> list[Call]:
+    """The calls that take ``value`` over, from loading ``data`` to the kernel's System."""
+    calls: list[Call] = []
+    running: dict[int, Call] = {}
     carriers: set[int] = set()
     kept: list = []  # the carriers stay alive, so that their ids are not reused
 
+    def carry(path: list) -> None:
+        carriers.update(id(o) for o in path)
+        kept.extend(path)
+
     def profile(frame, event, arg):
-        if event != "call":
-            return
         code = frame.f_code
         kernel = code is kernel_entry.__code__
-        if not (kernel or code.co_filename.startswith(PACKAGE)):
+        file = code.co_filename
+        if file == "<string>" and code.co_name == "__init__":  # a dataclass's generated __init__
+            file = getattr(sys.modules.get(type(frame.f_locals.get("self")).__module__), "__file__", None) or file
+        if not (kernel or file.startswith(PACKAGE)):
+            return
+        if event == "return":
+            # an object handed back holding the value was made by a call that took the value
+            # over (or by a dataclass's generated __init__, traced as one): passing it on is
+            # no hand-over
+            made = frame.f_locals.get("self") if code.co_name in ("__init__", "__post_init__") else None
+            path = holds(arg, value) or holds(made, value)  # a constructor hands on the object it made
+            if path is not None:
+                carry(path)
+            call = running.pop(id(frame), None)
+            if call is not None:
+                call.returned = path is not None
+            return
+        if event != "call":
             return
         n_args = code.co_argcount + code.co_kwonlyargcount + bool(code.co_flags & 4) + bool(code.co_flags & 8)
         args = frame.f_locals
         if kernel:
-            if holds((args["args"], args["kwargs"]), value) is None:
+            if holds((args["args"], args["kwargs"]), value) is None or args["name"] in QUERIES:
                 return
-            name = args["name"]
-            if name in QUERIES:
-                return
-            calls.append((name, "kernel"))
+            calls.append(Call(args["name"], "kernel", bare=False))
             sys.setprofile(None)
             raise Arrived
+        taken, bare = False, True
         for name in code.co_varnames[:n_args]:
             path = holds(args.get(name), value)
             if path is None:
                 continue
-            bare = len(path) == 1 and not isinstance(path[0], np.ndarray)
+            is_bare = len(path) == 1 and not isinstance(path[0], np.ndarray)
             new = [o for o in path if id(o) not in carriers and not isinstance(o, (int, float))]
-            if bare or new:
-                carriers.update(id(o) for o in path)
-                kept.extend(path)
-                calls.append((code.co_qualname, code.co_filename[len(PACKAGE):]))
-            return
+            if is_bare or new:
+                carry(path)
+                taken, bare = True, bare and is_bare
+        if taken:
+            calls.append(Call(code.co_qualname, file[len(PACKAGE):], bare))
+            running[id(frame)] = calls[-1]
 
     real = gsys._core
     gsys._core = kernel_proxy(real)
@@ -150,15 +190,18 @@ def road(data: dict, value: float) -> list[tuple[str, str]]:
     return calls
 
 
-def stops(calls: list[tuple[str, str]]) -> list[tuple[str, list[str]]]:
-    """The road's stops: runs of calls in one file, with their functions."""
+def stops(calls: list[Call]) -> list[tuple[str, list[str]]]:
+    """The road's stops: runs of calls in one file, with their functions (checks and
+    queries left out)."""
     out: list[tuple[str, list[str]]] = []
-    for function, file in calls:
-        if out and out[-1][0] == file:
-            if function not in out[-1][1]:
-                out[-1][1].append(function)
+    for call in calls:
+        if call.query:
+            continue
+        if out and out[-1][0] == call.file:
+            if call.function not in out[-1][1]:
+                out[-1][1].append(call.function)
         else:
-            out.append((file, [function]))
+            out.append((call.file, [call.function]))
     return out
 
 
@@ -210,13 +253,16 @@ def applies(example: str, key: str) -> bool:
     return True
 
 
-#: Roads still longer than the limit (ARCHITECTURE.md): a contact's kn makes a side trip
-#: to materials.rayleigh_material while the scene is resolved (the Rayleigh time of the
-#: default dt), and the cylinder's radius goes back and forth between cylinder.py and the
-#: pour's helpers. Marked strict: the test fails when one becomes short enough, so that
-#: the mark is removed; the limit is not raised.
-LONG = {("quasi2d_hex", "contact.kn"), ("quasi2d_pour", "contact.kn"), ("periodic_box", "contact.kn"),
-        ("cylinder", "contact.kn"), ("cylinder", "species.radius")}
+#: Roads still longer than the limit (ARCHITECTURE.md has them). dt in the poured thesis
+#: scenes: sections.thesis_parameters also hands it to the appendix-A table
+#: (ThesisParameters.with_, for the builder's record) besides the builder's own dt argument,
+#: and the builder hands it to the pour before System. The hexagonal crystal's radius: its
+#: layer's axis y = gap / 2 = R, a number equal to the radius, is counted as the radius
+#: handed to _common.tracking. Marked strict: the test fails when one becomes short enough,
+#: so that the mark is removed; the limit is not raised. The mesh's mu: the MeshWall made in
+#: mesh.py (checked by system.py) is handed to box.grain_system and back to system.py.
+LONG = {("quasi2d_pour", "simulation.dt"), ("periodic_box", "simulation.dt"), ("cylinder", "simulation.dt"),
+        ("quasi2d_hex", "species.radius"), ("mesh_cup", "container.walls.mu")}
 CASES = [pytest.param(e, k, marks=pytest.mark.xfail(strict=True, reason="road longer than 5 hand-overs"))
          if (e, k) in LONG else (e, k) for e in SCENES for k in KEYS if applies(e, k)]
 
@@ -237,8 +283,10 @@ def test_a_key_reaches_the_kernel_in_few_handovers(example, key):
 
 def test_the_tracer_sees_a_long_road():
     """The measure can fail: a value handed through six files in a row is counted so."""
-    calls = [("a", "x.py"), ("b", "x.py"), ("c", "y.py"), ("d", "z.py"), ("e", "x.py"), ("f", "w.py"),
-             ("g", "v.py"), ("System", "kernel")]
+    calls = [Call(f, file, bare=False) for f, file in (("a", "x.py"), ("b", "x.py"), ("c", "y.py"), ("d", "z.py"),
+                                                         ("e", "x.py"), ("f", "w.py"), ("g", "v.py"),
+                                                         ("System", "kernel"))]
+    calls.insert(3, Call("check", "q.py", bare=True, returned=False))  # a check is no stop
     assert [f for f, _ in stops(calls)] == ["x.py", "y.py", "z.py", "x.py", "w.py", "v.py", "kernel"]
     assert holds({"a": [1.0, {"b": (2.5,)}]}, 2.5) is not None and holds({"a": 2.4}, 2.5) is None
 

@@ -631,7 +631,7 @@ def _resolve_simulation(raw: Any, species: tuple[SpeciesSection, ...],
 def _rayleigh_time(species: tuple[SpeciesSection, ...], contact: tuple[ContactSection, ...]) -> float:
     """Rayleigh time (eq. 2.6) of the smallest grain, with its species' material if given,
     else Young's modulus inferred from the self-contact kn through eq. 2.5 (as System does)."""
-    from granrust import _core  # eq. 2.6 is the kernel's; asked directly, not through System's wrapper
+    from granrust.system import rayleigh_time
 
     best = None
     for i, s in enumerate(species):
@@ -642,7 +642,7 @@ def _rayleigh_time(species: tuple[SpeciesSection, ...], contact: tuple[ContactSe
     s = species[i]
     kn = next(c.kn for c in contact if c.pair == (s.name, s.name))
     young, poisson = rayleigh_material(None if s.young is None else (s.young, s.poisson), kn)
-    return _core.rayleigh_time(r, s.density, young, poisson)
+    return rayleigh_time(r, s.density, young, poisson)
 
 
 def _resolve_record(raw: Any, dt: float, container: Container, grains: GrainsSection, vane: VaneSection | None,
