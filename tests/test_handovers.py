@@ -259,10 +259,9 @@ def applies(example: str, key: str) -> bool:
 #: and the builder hands it to the pour before System. The hexagonal crystal's radius: its
 #: layer's axis y = gap / 2 = R, a number equal to the radius, is counted as the radius
 #: handed to _common.tracking. Marked strict: the test fails when one becomes short enough,
-#: so that the mark is removed; the limit is not raised. The mesh's mu: the MeshWall made in
-#: mesh.py (checked by system.py) is handed to box.grain_system and back to system.py.
+#: so that the mark is removed; the limit is not raised.
 LONG = {("quasi2d_pour", "simulation.dt"), ("periodic_box", "simulation.dt"), ("cylinder", "simulation.dt"),
-        ("quasi2d_hex", "species.radius"), ("mesh_cup", "container.walls.mu")}
+        ("quasi2d_hex", "species.radius")}
 CASES = [pytest.param(e, k, marks=pytest.mark.xfail(strict=True, reason="road longer than 5 hand-overs"))
          if (e, k) in LONG else (e, k) for e in SCENES for k in KEYS if applies(e, k)]
 

@@ -1,7 +1,7 @@
 """The plane-walled containers of the scene file: ``box`` (six walls), and the ``lattice``
 fill of ``periodic_box`` (periodic in x and y) and ``quasi2d`` (periodic in x, two
 frictionless walls a gap apart in y), with the grains of a resolved scene on a simple
-cubic lattice; and the grain system every directly built container shares (also the mesh
+cubic lattice; and the System arguments every directly built container shares (also the mesh
 container's, :func:`granrust.scenes.mesh.build_mesh`).
 """
 from __future__ import annotations
@@ -96,8 +96,8 @@ def build_plane_container(r: ResolvedScene, threads: int) -> Built:
     if not has_top:
         hi[2] = size[2] + max(0.1, 20 * rmax)
     axis = (0.5 * size[0], 0.5 * size[1])
-    system = grain_system(r, threads, rng, radii, pos, walls, names_w, (lo, hi), periodic, axis,
-                           planar=c.kind == "quasi2d")
+    system = System(walls=walls, **grain_arguments(r, threads, rng, radii, pos, names_w, len(walls), (lo, hi),
+                                                   periodic, axis, planar=c.kind == "quasi2d"))
     return Built(system=system, axis=axis, walls=names_w,
                  info={"builder": "granrust.scenes.box", "size": size, "periodic": list(periodic),
                        "domain": [lo, hi]})
@@ -108,12 +108,15 @@ def domain_margin(r: ResolvedScene, rmax: float) -> float:
     return max(10 * rmax, 5 * (getattr(r.drive, "amplitude", 0.0) or 0.0))
 
 
-def grain_system(r: ResolvedScene, threads: int, rng: np.random.Generator, radii: np.ndarray, pos: np.ndarray,
-                  walls: list, names_w: dict[str, int], domain: tuple[list[float], list[float]],
-                  periodic: tuple[bool, bool, bool], axis: tuple[float, float], *, planar: bool = False) -> Any:
-    """The System of a directly built container: the lattice ``pos`` lifted to where the
-    drive has the container at t = 0, jittered sideways for a pour, with the scene's
-    velocities and tracked observables. ``planar`` keeps the grains in their y plane."""
+def grain_arguments(r: ResolvedScene, threads: int, rng: np.random.Generator, radii: np.ndarray, pos: np.ndarray,
+                    names_w: dict[str, int], n_walls: int, domain: tuple[list[float], list[float]],
+                    periodic: tuple[bool, bool, bool], axis: tuple[float, float], *,
+                    planar: bool = False) -> dict[str, Any]:
+    """The System arguments of a directly built container but its walls (which the builder
+    hands to System itself): the lattice ``pos`` lifted to where the drive has the
+    container at t = 0, jittered sideways for a pour, with the scene's velocities and
+    tracked observables among the ``n_walls`` walls named ``names_w``. ``planar`` keeps the
+    grains in their y plane."""
 
     g, sim = r.grains, r.simulation
     si = sections.grain_species_index(r)
@@ -135,15 +138,15 @@ def grain_system(r: ResolvedScene, threads: int, rng: np.random.Generator, radii
     if "wall_force" in track:
         wall = r.record.observables["wall_force"].wall
         index = wall if isinstance(wall, int) else names_w.get(wall)
-        if index is None or index >= len(walls):
+        if index is None or index >= n_walls:
             raise SceneError(f"[record].wall_force.wall = {wall!r}: the container's walls are "
-                             f"{', '.join(map(repr, names_w))} (indices 0-{len(walls) - 1})")
+                             f"{', '.join(map(repr, names_w))} (indices 0-{n_walls - 1})")
         tracked_walls = [index]
     kwargs = tracking([name for name in track if name != "wall_force"], None, axis, tracked_walls)
     lo, hi = domain
-    return System(
+    return dict(
         positions=pos, radii=radii, contacts=sections.contacts(r), velocities=vel,
-        densities=species.density, species=np.full(g.count, si), walls=walls,
+        densities=species.density, species=np.full(g.count, si),
         domain=(tuple(lo), tuple(hi)), periodic=periodic, drive=motion, dt=sim.dt, threads=threads, convention=sim.convention,
         material=(young, species.poisson) if young is not None else None, **kwargs,
     )

@@ -165,9 +165,9 @@ def build_mesh(r: ResolvedScene, threads: int) -> Built:
     apart with Gaussian velocities of ``velocity_sigma``. The builder of
     ``[container].kind = "mesh"``."""
     from granrust.scenes import sections
-    from granrust.scenes.box import domain_margin, grain_system, seeded_radii
+    from granrust.scenes.box import domain_margin, grain_arguments, seeded_radii
     from granrust.scenes.scene import Built
-    from granrust.system import MeshWall
+    from granrust.system import MeshWall, System
 
     c, g = r.container, r.grains
     rng, radii = seeded_radii(r)
@@ -187,7 +187,8 @@ def build_mesh(r: ResolvedScene, threads: int) -> Built:
     hi = [float(hi_m[0]) + margin, float(hi_m[1]) + margin, float(hi_m[2]) + max(0.1, 20 * rmax)]
     axis = (0.5 * float(lo_m[0] + hi_m[0]), 0.5 * float(lo_m[1] + hi_m[1]))
     names_w = {"mesh": 0}
-    system = grain_system(r, threads, rng, radii, pos, [wall], names_w, (lo, hi), (False, False, False), axis)
+    system = System(walls=[wall], **grain_arguments(r, threads, rng, radii, pos, names_w, 1, (lo, hi),
+                                                    (False, False, False), axis))
     return Built(system=system, axis=axis, walls=names_w,
                  info={"builder": "granrust.scenes.mesh", "triangles": int(len(triangles)),
                        "domain": [lo, hi]})
