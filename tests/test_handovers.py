@@ -4,8 +4,10 @@ most 5 files").
 
 A sentinel value is put into one key of a scene, and the scene is loaded and built with
 ``sys.setprofile`` watching every Python call of the ``granrust`` package and every call
-into the kernel (``granrust._core``, wrapped for the test), until a call into the kernel's
-System (its constructor or a stage call such as ``set_drive``) holds the value. A call
+into the kernel (``granrust._core``, wrapped for the test), until a call into the binding
+holds the value: the kernel's System (its constructor or a stage call such as
+``set_drive``) or one of the binding's typed specs (``Wall.plane``, ``Drive.sine``,
+``Contact``, ``Grains``, ...), which converts its arguments to the kernel's types at once. A call
 *takes the value over* when one of its arguments holds it (the number itself, or inside a
 dict, list, tuple, dataclass or granrust object, or a float array) as the bare number or in
 an object not seen carrying it before: passing on the same section object is not a
@@ -43,6 +45,10 @@ MAX_HANDOVERS = 5
 MAX_FILES = 5
 #: kernel functions that answer a question and return (not the road's end)
 QUERIES = ("rayleigh_time", "drive_start", "observables")
+#: the binding's typed specs: made from typed arguments, converted at once to the kernel's types
+SPECS = ("Wall", "Drive", "Clump", "Lid", "Tracking", "Grains", "Domain", "Contact")
+#: the modules that call the binding
+CALLERS = ("granrust.system", "granrust.materials")
 
 
 def holds(obj, value, depth: int = 6, seen: set | None = None) -> list | None:
@@ -96,11 +102,27 @@ def kernel_proxy(real: types.ModuleType) -> types.SimpleNamespace:
                 return lambda *a, **k: kernel_entry(f"System.{name}", attr, a, k)
             return attr
 
+    class Spec:
+        """A typed spec class of the binding (``Wall``, ``Drive``, ``Contact``, ...): making one
+        converts its arguments to the kernel's type at once, so it is the road's end."""
+
+        def __init__(self, cls: type) -> None:
+            self._cls = cls
+            for name, member in vars(cls).items():
+                if isinstance(member, staticmethod):  # Wall.plane, Drive.sine, ...
+                    f = getattr(cls, name)
+                    setattr(self, name, (lambda f, name: lambda *a, **k: kernel_entry(f"{cls.__name__}.{name}", f, a, k))(f, name))
+
+        def __call__(self, *a, **k):
+            return kernel_entry(self._cls.__name__, self._cls, a, k)
+
     proxy = types.SimpleNamespace(**{k: getattr(real, k) for k in dir(real) if not k.startswith("__")})
     for name in dir(real):
         f = getattr(real, name)
         if callable(f) and not isinstance(f, type) and not name.startswith("_"):
             setattr(proxy, name, (lambda f, name: lambda *a, **k: kernel_entry(name, f, a, k))(f, name))
+        elif isinstance(f, type) and name in SPECS:
+            setattr(proxy, name, Spec(f))
     proxy.System = System
     return proxy
 
@@ -176,7 +198,10 @@ def road(data: dict, value: float) -> list[Call]:
             running[id(frame)] = calls[-1]
 
     real = gsys._core
-    gsys._core = kernel_proxy(real)
+    modules = [sys.modules[name] for name in CALLERS]
+    proxy = kernel_proxy(real)
+    for module in modules:
+        module._core = proxy
     try:
         sys.setprofile(profile)
         try:
@@ -186,7 +211,8 @@ def road(data: dict, value: float) -> list[Call]:
         finally:
             sys.setprofile(None)
     finally:
-        gsys._core = real
+        for module in modules:
+            module._core = real
     return calls
 
 
@@ -253,15 +279,11 @@ def applies(example: str, key: str) -> bool:
     return True
 
 
-#: Roads still longer than the limit (ARCHITECTURE.md has them). dt in the poured thesis
-#: scenes: sections.thesis_parameters also hands it to the appendix-A table
-#: (ThesisParameters.with_, for the builder's record) besides the builder's own dt argument,
-#: and the builder hands it to the pour before System. The hexagonal crystal's radius: its
-#: layer's axis y = gap / 2 = R, a number equal to the radius, is counted as the radius
-#: handed to _common.tracking. Marked strict: the test fails when one becomes short enough,
-#: so that the mark is removed; the limit is not raised.
-LONG = {("quasi2d_pour", "simulation.dt"), ("periodic_box", "simulation.dt"), ("cylinder", "simulation.dt"),
-        ("quasi2d_hex", "species.radius")}
+#: Roads still longer than the limit (ARCHITECTURE.md has them). The hexagonal crystal's
+#: radius: its layer's axis y = gap / 2 = R, a number equal to the radius, is counted as the
+#: radius handed to _common.tracking. Marked strict: the test fails when one becomes short
+#: enough, so that the mark is removed; the limit is not raised.
+LONG = {("quasi2d_hex", "species.radius")}
 CASES = [pytest.param(e, k, marks=pytest.mark.xfail(strict=True, reason="road longer than 5 hand-overs"))
          if (e, k) in LONG else (e, k) for e in SCENES for k in KEYS if applies(e, k)]
 

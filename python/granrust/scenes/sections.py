@@ -57,12 +57,14 @@ def tracked(r: ResolvedScene) -> list[str]:
 
 
 def thesis_parameters(r: ResolvedScene) -> ThesisParameters:
-    """The scene's appendix-A table with the scene's values put in (only those that differ
-    from the table, so that the builder's provenance notes stay where nothing changed)."""
+    """The scene's appendix-A table with the scene's materials put in (only those that differ
+    from the table, so that the builder's provenance notes stay where nothing changed). The
+    time step is not: the builder takes it once, from ``[simulation].dt``, and records the
+    step it ran at (``dt`` of its record); the table keeps its own ``dt`` and ``t_ray``."""
     base = TABLES[r.table]
     sp = grain_species(r)
     changes: dict[str, Any] = {"grain": params(r.contact_of(sp.name, sp.name)), "wall": params(r.container.walls),
-                               "density": sp.density, "dt": r.simulation.dt, "t_ray": r.simulation.rayleigh_time}
+                               "density": sp.density}
     if sp.young is not None:
         changes.update(young=sp.young, poisson=sp.poisson)
     changes = {k: v for k, v in changes.items() if getattr(base, k) != v}
