@@ -69,13 +69,14 @@ pub struct Edge {
 /// its history tells it from one that just began with an overlap below `|vn| dt`.
 #[inline(always)]
 fn edge_phase(e: Edge) -> Option<(f64, f64)> {
+    // The history and the overlap's sign are tested first: they are the same from step to
+    // step for a lasting contact (touched, overlapping), which then takes no branch on the
+    // sign of its normal velocity, a coin toss for grains at rest.
     let travel = e.vn.abs() * e.dt;
-    if !e.touched && e.vn < 0.0 && e.delta > 0.0 && e.delta <= travel {
-        Some((e.delta / travel, 1.0))
-    } else if e.touched && e.vn > 0.0 && e.delta <= 0.0 && e.delta > -travel {
-        Some((1.0 + e.delta / travel, -1.0))
+    if e.touched {
+        (e.delta <= 0.0 && e.vn > 0.0 && e.delta > -travel).then(|| (1.0 + e.delta / travel, -1.0))
     } else {
-        None
+        (e.delta > 0.0 && e.vn < 0.0 && e.delta <= travel).then(|| (e.delta / travel, 1.0))
     }
 }
 

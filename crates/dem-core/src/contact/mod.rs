@@ -31,7 +31,10 @@ impl ContactHistory {
     /// Whether the contact was touching at the last step (a history is cleared when it ends).
     #[inline]
     pub fn touched(&self) -> bool {
-        *self != Self::default()
+        // `!=` on the struct would branch on each field in turn, a branch that goes either
+        // way from pair to pair; `|` tests them all at once (same answer, -0.0 included).
+        let Self { shear, normal_force, damping } = self;
+        (shear.x != 0.0) | (shear.y != 0.0) | (shear.z != 0.0) | (*normal_force != 0.0) | (*damping != 0.0)
     }
 
     /// The same history seen from the other grain (the shear is a relative displacement).

@@ -2,6 +2,9 @@
 //! each chunk collecting only its touching pairs; the contacts are then added to the
 //! particles in pair order. The chunking does not depend on the thread count, so the sums
 //! are bitwise identical for any number of threads, without atomics.
+//!
+//! On one thread the contacts are added as they are evaluated, in the same pair order:
+//! the same sums, bitwise, without writing each contact out and reading it back.
 
 use rayon::prelude::*;
 
@@ -30,21 +33,58 @@ pub struct PairContact {
     pub dissipation: f64,
 }
 
-/// Scratch of the pair pass: the touching pairs of each chunk, reused between steps.
+/// Scratch of the pair pass: the touching pairs of each chunk, reused between steps, or,
+/// after a one-thread pass, the power its contacts dissipated.
 #[derive(Debug, Clone, Default)]
 pub struct PairBuffers {
     chunks: Vec<Vec<PairContact>>,
+    serial_dissipation: Option<f64>,
 }
 
 impl PairBuffers {
-    /// The touching pairs of the last pass, in pair order.
-    pub fn contacts(&self) -> impl Iterator<Item = &PairContact> {
+    /// The touching pairs of the last parallel pass, in pair order.
+    fn contacts(&self) -> impl Iterator<Item = &PairContact> {
         self.chunks.iter().flatten()
     }
 
     /// Power dissipated by the pairs in the last pass (zero unless it was tracked), W.
     pub fn dissipation(&self) -> f64 {
-        self.contacts().map(|c| c.dissipation).sum()
+        self.serial_dissipation.unwrap_or_else(|| self.contacts().map(|c| c.dissipation).sum())
+    }
+}
+
+/// What the pair pass adds to: the grains' forces, torques and (default rules) normal
+/// damping forces, taken out of `Particles` while a one-thread pass reads the grains.
+struct Sums {
+    force: Vec<Vec3>,
+    torque: Vec<Vec3>,
+    damping: Vec<Vec3>,
+}
+
+impl Sums {
+    fn take_from(parts: &mut Particles) -> Self {
+        let take = std::mem::take;
+        Self { force: take(&mut parts.force), torque: take(&mut parts.torque), damping: take(&mut parts.damping) }
+    }
+
+    fn put_back(self, parts: &mut Particles) {
+        (parts.force, parts.torque, parts.damping) = (self.force, self.torque, self.damping);
+    }
+
+    /// Add one contact, as [`scatter`] does.
+    #[inline(always)]
+    fn add<T: Tangential, const DAMPING: bool>(&mut self, c: &PairContact) {
+        let (i, j) = (c.i as usize, c.j as usize);
+        self.force[i] += c.force;
+        self.force[j] -= c.force;
+        if T::ACTIVE {
+            self.torque[i] += c.torque[0];
+            self.torque[j] += c.torque[1];
+        }
+        if DAMPING {
+            self.damping[i] += c.damping;
+            self.damping[j] -= c.damping;
+        }
     }
 }
 
@@ -64,11 +104,29 @@ pub fn pair_forces<T: Tangential, D: NormalDamping, const ENERGY: bool>(
     rule: &StepRule,
 ) {
     let reach = rule.edge_reach.unwrap_or(0.0);
+    let rules = (arm_factor, rule, reach);
+    if rayon::current_num_threads() == 1 {
+        let mut sums = Sums::take_from(parts);
+        let dissipation = match (domain.any_periodic(), rule.edge_reach.is_some(), rule.split_damping) {
+            (true, true, true) => serial::<T, D, ENERGY, true, true, true>(parts, table, list, &mut sums, rules),
+            (true, true, false) => serial::<T, D, ENERGY, true, true, false>(parts, table, list, &mut sums, rules),
+            (true, false, true) => serial::<T, D, ENERGY, true, false, true>(parts, table, list, &mut sums, rules),
+            (true, false, false) => serial::<T, D, ENERGY, true, false, false>(parts, table, list, &mut sums, rules),
+            (false, true, true) => serial::<T, D, ENERGY, false, true, true>(parts, table, list, &mut sums, rules),
+            (false, true, false) => serial::<T, D, ENERGY, false, true, false>(parts, table, list, &mut sums, rules),
+            (false, false, true) => serial::<T, D, ENERGY, false, false, true>(parts, table, list, &mut sums, rules),
+            (false, false, false) => serial::<T, D, ENERGY, false, false, false>(parts, table, list, &mut sums, rules),
+        };
+        sums.put_back(parts);
+        buffers.serial_dissipation = Some(dissipation);
+        return;
+    }
+    buffers.serial_dissipation = None;
     match (domain.any_periodic(), rule.edge_reach.is_some()) {
-        (true, true) => pass::<T, D, ENERGY, true, true>(parts, table, list, buffers, arm_factor, rule, reach),
-        (true, false) => pass::<T, D, ENERGY, true, false>(parts, table, list, buffers, arm_factor, rule, reach),
-        (false, true) => pass::<T, D, ENERGY, false, true>(parts, table, list, buffers, arm_factor, rule, reach),
-        (false, false) => pass::<T, D, ENERGY, false, false>(parts, table, list, buffers, arm_factor, rule, reach),
+        (true, true) => pass::<T, D, ENERGY, true, true>(parts, table, list, buffers, rules),
+        (true, false) => pass::<T, D, ENERGY, true, false>(parts, table, list, buffers, rules),
+        (false, true) => pass::<T, D, ENERGY, false, true>(parts, table, list, buffers, rules),
+        (false, false) => pass::<T, D, ENERGY, false, false>(parts, table, list, buffers, rules),
     }
     if rule.split_damping {
         scatter::<T, true>(parts, buffers);
@@ -77,18 +135,83 @@ pub fn pair_forces<T: Tangential, D: NormalDamping, const ENERGY: bool>(
     }
 }
 
+/// The one-thread pass: each contact added as it is evaluated (in pair order, as the
+/// parallel pass's [`scatter`] adds them); returns the power the contacts dissipate.
+fn serial<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: bool, const EDGE: bool, const DAMPING: bool>(
+    parts: &Particles,
+    table: &PairTable,
+    list: &mut PairList,
+    sums: &mut Sums,
+    rules: Rules<'_>,
+) -> f64 {
+    let PairList { pairs, history, image } = list;
+    let parts = Grains::of(parts);
+    // -0.0 starts the sum as `Iterator::sum` does, so that both passes give the same bits.
+    let mut dissipation = -0.0;
+    let mut add = |contact: Option<PairContact>| {
+        if let Some(c) = contact {
+            sums.add::<T, DAMPING>(&c);
+            dissipation += c.dissipation;
+        }
+    };
+    if PERIODIC {
+        for ((pair, history), shift) in pairs.iter().zip(history.iter_mut()).zip(image.iter()) {
+            add(evaluate::<T, D, ENERGY, true, EDGE>(&parts, table, pair, shift, history, rules));
+        }
+    } else {
+        for (pair, history) in pairs.iter().zip(history.iter_mut()) {
+            add(evaluate::<T, D, ENERGY, false, EDGE>(&parts, table, pair, &Vec3::zeros(), history, rules));
+        }
+    }
+    dissipation
+}
+
+/// The contact-point arm factor, the step's rules and the edge correction's reach.
+type Rules<'a> = (f64, &'a StepRule, f64);
+
+/// The grains' arrays a pair reads, all cut to one length, so that a single bounds check
+/// of each index covers every array.
+#[derive(Clone, Copy)]
+struct Grains<'a> {
+    position: &'a [Vec3],
+    velocity: &'a [Vec3],
+    omega: &'a [Vec3],
+    velocity_end: &'a [Vec3],
+    omega_end: &'a [Vec3],
+    velocity_free: &'a [Vec3],
+    radius: &'a [f64],
+    mass: &'a [f64],
+    species: &'a [u16],
+}
+
+impl<'a> Grains<'a> {
+    #[inline(always)]
+    fn of(p: &'a Particles) -> Self {
+        let n = p.position.len();
+        Self {
+            position: &p.position[..n],
+            velocity: &p.velocity[..n],
+            omega: &p.omega[..n],
+            velocity_end: &p.velocity_end[..n],
+            omega_end: &p.omega_end[..n],
+            velocity_free: &p.velocity_free[..n],
+            radius: &p.radius[..n],
+            mass: &p.mass[..n],
+            species: &p.species[..n],
+        }
+    }
+}
+
 fn pass<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: bool, const EDGE: bool>(
     parts: &Particles,
     table: &PairTable,
     list: &mut PairList,
     buffers: &mut PairBuffers,
-    arm_factor: f64,
-    rule: &StepRule,
-    reach: f64,
+    rules: Rules<'_>,
 ) {
     buffers.chunks.resize_with(list.pairs.len().div_ceil(CHUNK), Vec::new);
     let PairList { pairs, history, image } = list;
-    let rules = (arm_factor, rule, reach);
+    let parts = &Grains::of(parts);
     let work = pairs.par_chunks(CHUNK).zip(history.par_chunks_mut(CHUNK)).zip(buffers.chunks.par_iter_mut());
     if PERIODIC {
         work.zip(image.par_chunks(CHUNK)).for_each(|(((pairs, histories), out), shifts)| {
@@ -113,19 +236,17 @@ fn pass<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: boo
 
 #[inline(always)]
 fn evaluate<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: bool, const EDGE: bool>(
-    p: &Particles,
+    p: &Grains<'_>,
     table: &PairTable,
     pair: &[u32; 2],
     shift: &Vec3,
     history: &mut ContactHistory,
-    (arm_factor, rule, reach): (f64, &StepRule, f64),
+    (arm_factor, rule, reach): Rules<'_>,
 ) -> Option<PairContact> {
     let (i, j) = (pair[0] as usize, pair[1] as usize);
     let d = if PERIODIC { p.position[i] - p.position[j] + shift } else { p.position[i] - p.position[j] };
     let dist2 = d.norm_squared();
-    // Sliced to the positions' length, so that their bounds checks cover the radii too.
-    let radius = &p.radius[..p.position.len()];
-    let (ri, rj) = (radius[i], radius[j]);
+    let (ri, rj) = (p.radius[i], p.radius[j]);
     let sum = ri + rj;
     let touching = dist2 < sum * sum;
     let touched = history.touched();
@@ -185,7 +306,7 @@ fn evaluate<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC:
 /// The end-of-step velocities of a pair predicted by the kick, read only for the energy
 /// tally.
 #[inline(always)]
-fn end_kinematics<const ENERGY: bool>(p: &Particles, i: usize, j: usize, kin: &Kinematics) -> Kinematics {
+fn end_kinematics<const ENERGY: bool>(p: &Grains<'_>, i: usize, j: usize, kin: &Kinematics) -> Kinematics {
     if !ENERGY {
         return *kin;
     }
@@ -195,17 +316,9 @@ fn end_kinematics<const ENERGY: bool>(p: &Particles, i: usize, j: usize, kin: &K
 /// Add the contacts to the particles in pair order (onto forces the kick left at zero),
 /// and with `DAMPING` their normal damping forces to `parts.damping`.
 fn scatter<T: Tangential, const DAMPING: bool>(parts: &mut Particles, buffers: &PairBuffers) {
+    let mut sums = Sums::take_from(parts);
     for c in buffers.contacts() {
-        let (i, j) = (c.i as usize, c.j as usize);
-        parts.force[i] += c.force;
-        parts.force[j] -= c.force;
-        if T::ACTIVE {
-            parts.torque[i] += c.torque[0];
-            parts.torque[j] += c.torque[1];
-        }
-        if DAMPING {
-            parts.damping[i] += c.damping;
-            parts.damping[j] -= c.damping;
-        }
+        sums.add::<T, DAMPING>(c);
     }
+    sums.put_back(parts);
 }
