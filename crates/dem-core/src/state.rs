@@ -40,6 +40,67 @@ pub struct Particles {
 
 pub const NO_BODY: u32 = u32::MAX;
 
+/// What the force passes read of the grains, every array cut to the number of grains, so
+/// that one bounds check of an index covers them all.
+#[derive(Debug, Clone, Copy)]
+pub struct GrainView<'a> {
+    pub position: &'a [Vec3],
+    pub velocity: &'a [Vec3],
+    pub omega: &'a [Vec3],
+    pub velocity_end: &'a [Vec3],
+    pub omega_end: &'a [Vec3],
+    pub velocity_free: &'a [Vec3],
+    pub radius: &'a [f64],
+    pub mass: &'a [f64],
+    pub species: &'a [u16],
+}
+
+/// The arrays a force pass writes: force, torque and normal damping force of each grain.
+pub type GrainOutputs<'a> = (&'a mut [Vec3], &'a mut [Vec3], &'a mut [Vec3]);
+
+impl<'a> GrainView<'a> {
+    #[inline(always)]
+    pub fn of(parts: &'a Particles) -> Self {
+        let Particles { position, velocity, omega, velocity_end, omega_end, velocity_free, radius, mass, species, .. } = parts;
+        Self::cut(position, velocity, omega, velocity_end, omega_end, velocity_free, radius, mass, species)
+    }
+
+    /// The read-only arrays of `parts`, and the ones to write.
+    pub fn split(parts: &'a mut Particles) -> (Self, GrainOutputs<'a>) {
+        let Particles {
+            position, velocity, omega, velocity_end, omega_end, velocity_free, radius, mass, species, force, torque, damping, ..
+        } = parts;
+        (Self::cut(position, velocity, omega, velocity_end, omega_end, velocity_free, radius, mass, species), (force, torque, damping))
+    }
+
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn cut(
+        position: &'a [Vec3],
+        velocity: &'a [Vec3],
+        omega: &'a [Vec3],
+        velocity_end: &'a [Vec3],
+        omega_end: &'a [Vec3],
+        velocity_free: &'a [Vec3],
+        radius: &'a [f64],
+        mass: &'a [f64],
+        species: &'a [u16],
+    ) -> Self {
+        let n = position.len();
+        Self {
+            position,
+            velocity: &velocity[..n],
+            omega: &omega[..n],
+            velocity_end: &velocity_end[..n],
+            omega_end: &omega_end[..n],
+            velocity_free: &velocity_free[..n],
+            radius: &radius[..n],
+            mass: &mass[..n],
+            species: &species[..n],
+        }
+    }
+}
+
 impl Particles {
     pub fn len(&self) -> usize {
         self.tag.len()

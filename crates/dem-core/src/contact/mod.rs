@@ -32,9 +32,11 @@ impl ContactHistory {
     #[inline]
     pub fn touched(&self) -> bool {
         // `!=` on the struct would branch on each field in turn, a branch that goes either
-        // way from pair to pair; `|` tests them all at once (same answer, -0.0 included).
+        // way from pair to pair. The fields' bits are or-ed instead, the sign bit shifted
+        // out: nonzero exactly when a field is not +-0.0 (NaN included), the same answer.
         let Self { shear, normal_force, damping } = self;
-        (shear.x != 0.0) | (shear.y != 0.0) | (shear.z != 0.0) | (*normal_force != 0.0) | (*damping != 0.0)
+        let bits = shear.x.to_bits() | shear.y.to_bits() | shear.z.to_bits() | normal_force.to_bits() | damping.to_bits();
+        bits << 1 != 0
     }
 
     /// The same history seen from the other grain (the shear is a relative displacement).
@@ -63,4 +65,31 @@ pub struct StepRule {
     /// `Some(reach)` with the farthest two surfaces can approach or part in one step
     /// (which bounds the separated pairs worth looking at), or `None` for off.
     pub edge_reach: Option<f64>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn touched_is_any_field_other_than_zero() {
+        let values = [0.0, -0.0, 1e-310, -2.5, f64::NAN, f64::INFINITY];
+        for &a in &values {
+            for &b in &values {
+                for field in 0..5 {
+                    let mut h = ContactHistory::default();
+                    let mut set = |k: usize, v: f64| match k {
+                        0 => h.shear.x = v,
+                        1 => h.shear.y = v,
+                        2 => h.shear.z = v,
+                        3 => h.normal_force = v,
+                        _ => h.damping = v,
+                    };
+                    set(field, a);
+                    set((field + 2) % 5, b);
+                    assert_eq!(h.touched(), h != ContactHistory::default(), "{a} {b} at {field}");
+                }
+            }
+        }
+    }
 }

@@ -15,7 +15,7 @@ use super::{
 use crate::boundary::Domain;
 use crate::neighbor::PairList;
 use crate::species::PairTable;
-use crate::state::{Particles, Vec3};
+use crate::state::{GrainView, Particles, Vec3};
 
 /// Pairs per chunk of the parallel pass (fixed: the order of the sums depends on it).
 const CHUNK: usize = 2048;
@@ -145,7 +145,7 @@ fn serial<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: b
     rules: Rules<'_>,
 ) -> f64 {
     let PairList { pairs, history, image } = list;
-    let parts = Grains::of(parts);
+    let parts = GrainView::of(parts);
     // -0.0 starts the sum as `Iterator::sum` does, so that both passes give the same bits.
     let mut dissipation = -0.0;
     let mut add = |contact: Option<PairContact>| {
@@ -169,38 +169,6 @@ fn serial<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: b
 /// The contact-point arm factor, the step's rules and the edge correction's reach.
 type Rules<'a> = (f64, &'a StepRule, f64);
 
-/// The grains' arrays a pair reads, all cut to one length, so that a single bounds check
-/// of each index covers every array.
-#[derive(Clone, Copy)]
-struct Grains<'a> {
-    position: &'a [Vec3],
-    velocity: &'a [Vec3],
-    omega: &'a [Vec3],
-    velocity_end: &'a [Vec3],
-    omega_end: &'a [Vec3],
-    velocity_free: &'a [Vec3],
-    radius: &'a [f64],
-    mass: &'a [f64],
-    species: &'a [u16],
-}
-
-impl<'a> Grains<'a> {
-    #[inline(always)]
-    fn of(p: &'a Particles) -> Self {
-        let n = p.position.len();
-        Self {
-            position: &p.position[..n],
-            velocity: &p.velocity[..n],
-            omega: &p.omega[..n],
-            velocity_end: &p.velocity_end[..n],
-            omega_end: &p.omega_end[..n],
-            velocity_free: &p.velocity_free[..n],
-            radius: &p.radius[..n],
-            mass: &p.mass[..n],
-            species: &p.species[..n],
-        }
-    }
-}
 
 fn pass<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: bool, const EDGE: bool>(
     parts: &Particles,
@@ -211,7 +179,7 @@ fn pass<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: boo
 ) {
     buffers.chunks.resize_with(list.pairs.len().div_ceil(CHUNK), Vec::new);
     let PairList { pairs, history, image } = list;
-    let parts = &Grains::of(parts);
+    let parts = &GrainView::of(parts);
     let work = pairs.par_chunks(CHUNK).zip(history.par_chunks_mut(CHUNK)).zip(buffers.chunks.par_iter_mut());
     if PERIODIC {
         work.zip(image.par_chunks(CHUNK)).for_each(|(((pairs, histories), out), shifts)| {
@@ -236,7 +204,7 @@ fn pass<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: boo
 
 #[inline(always)]
 fn evaluate<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: bool, const EDGE: bool>(
-    p: &Grains<'_>,
+    p: &GrainView<'_>,
     table: &PairTable,
     pair: &[u32; 2],
     shift: &Vec3,
@@ -306,7 +274,7 @@ fn evaluate<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC:
 /// The end-of-step velocities of a pair predicted by the kick, read only for the energy
 /// tally.
 #[inline(always)]
-fn end_kinematics<const ENERGY: bool>(p: &Grains<'_>, i: usize, j: usize, kin: &Kinematics) -> Kinematics {
+fn end_kinematics<const ENERGY: bool>(p: &GrainView<'_>, i: usize, j: usize, kin: &Kinematics) -> Kinematics {
     if !ENERGY {
         return *kin;
     }

@@ -8,7 +8,7 @@ use crate::contact::{
     add_edge, close_contact, hertz_mindlin, shear_time, ContactGeometry, ContactHistory, ContactOutput, Edge, Kinematics, MindlinHistory,
     MindlinWallLegacy, NoFriction, NormalDamping, StepRule, Tangential, ThesisDamping, TsujiDamping,
 };
-use crate::state::{Particles, Vec3};
+use crate::state::{GrainView, Particles, Vec3};
 
 const MIN_LEN: usize = 512;
 
@@ -214,30 +214,7 @@ fn grain_contact<S: Surface, T: Tangential, D: NormalDamping, const ENERGY: bool
     (touching || out.force != Vec3::zeros()).then_some((normal, out))
 }
 
-/// What a wall pass reads of the grains (their forces, torques and damping forces are
-/// written).
-struct GrainView<'a> {
-    position: &'a [Vec3],
-    velocity: &'a [Vec3],
-    omega: &'a [Vec3],
-    velocity_end: &'a [Vec3],
-    omega_end: &'a [Vec3],
-    velocity_free: &'a [Vec3],
-    radius: &'a [f64],
-    mass: &'a [f64],
-}
-
-/// The arrays a wall pass writes: force, torque and normal damping force of each grain.
-type GrainOutputs<'a> = (&'a mut [Vec3], &'a mut [Vec3], &'a mut [Vec3]);
-
-impl<'a> GrainView<'a> {
-    /// The read-only arrays of `parts`, and the ones to write.
-    fn split(parts: &'a mut Particles) -> (Self, GrainOutputs<'a>) {
-        let Particles { position, velocity, omega, velocity_end, omega_end, velocity_free, radius, mass, force, torque, damping, .. } =
-            parts;
-        (Self { position, velocity, omega, velocity_end, omega_end, velocity_free, radius, mass }, (force, torque, damping))
-    }
-
+impl GrainView<'_> {
     /// The kinematics of grain `i` against a wall moving at `wall_velocity`: half-step,
     /// predicted end-of-step (read only for the energy tally) and damping-free (read only
     /// where the damping uses it) velocities, and the mass.
