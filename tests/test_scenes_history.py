@@ -25,10 +25,11 @@ def pours(monkeypatch):
     return seen
 
 
-def pair_shear(state: dict) -> dict[tuple[int, int], tuple[float, ...]]:
+def pair_shear(state) -> dict[tuple[int, int], tuple[float, ...]]:
     """The tangential history of each grain pair in contact, by the grains' tags, seen from
     the lower tag (a snapshot is in the kernel's order, which may change between two
     snapshots; the history of the pair (j, i) is minus that of (i, j))."""
+    state = state.to_arrays()
     tag = np.asarray(state["tag"])
     out = {}
     for (i, j), shear in zip(np.asarray(state["pairs"]).reshape(-1, 2), np.asarray(state["shear"]).reshape(-1, 3)):
@@ -37,8 +38,9 @@ def pair_shear(state: dict) -> dict[tuple[int, int], tuple[float, ...]]:
     return out
 
 
-def wall_shear(state: dict, wall: int) -> np.ndarray:
+def wall_shear(state, wall: int) -> np.ndarray:
     """Wall ``wall``'s tangential history of each grain, in tag order."""
+    state = state.to_arrays()
     tag = np.asarray(state["tag"])
     out = np.empty((len(tag), 3))
     out[tag] = np.asarray(state["wall_shear"][wall])
