@@ -110,19 +110,21 @@ def _check_observables(record: Mapping[str, Any]) -> None:
 
 class Observers:
     """Samples the recorded observables of a built scene from the kernel
-    (``System.observe``), with the options of the scene (coordination tolerance, the wall
-    of ``wall_force``). The accumulating observables (Theta_c, energy balance, wall
-    forces) were switched on when the system was built (:func:`granrust.scenefile.build`);
-    their accumulators are part of the kernel's snapshot. Nothing else is computed."""
+    (``System.observe``), with the options of the scene (the tolerance of ``coordination``
+    and ``bottom_layer``, the wall of ``wall_force`` and ``bottom_layer``). The accumulating
+    observables (Theta_c, energy balance, wall forces) were switched on when the system was
+    built (:func:`granrust.scenefile.build`); their accumulators are part of the kernel's
+    snapshot. Nothing else is computed."""
 
     def __init__(self, built: scenefile.Built, record: Mapping[str, Any]) -> None:
         self.system = built.system
         self.names = [n for n in record if n != "frames"]
         self.options: dict[str, dict[str, Any]] = {name: {} for name in self.names}
-        if "coordination" in record:
-            self.options["coordination"]["tolerance"] = float(record["coordination"]["tolerance"])
-        if "wall_force" in record:
-            self.options["wall_force"]["wall"] = built.wall_index(record["wall_force"]["wall"])
+        for name in self.names:
+            if "tolerance" in record[name]:
+                self.options[name]["tolerance"] = float(record[name]["tolerance"])
+            if "wall" in record[name]:
+                self.options[name]["wall"] = built.wall_index(record[name]["wall"], key=f"[record].{name}.wall")
 
     def sample(self, name: str) -> dict[str, Any]:
         return self.system.observe(name, **self.options[name])

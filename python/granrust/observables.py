@@ -54,6 +54,11 @@ def _read_registry() -> dict[str, Observable]:
 REGISTRY: dict[str, Observable] = _read_registry()
 #: The observables that accumulate every step, and the System flag of each.
 TRACKERS: dict[str, str] = {o.name: o.tracker for o in REGISTRY.values() if o.tracker is not None}
+#: The default of each observable's ``tolerance`` option: coordination counts gaps up to
+#: tolerance x the smaller radius (default: touching pairs only); bottom_layer takes the grains
+#: whose gap to the plate is below tolerance x their radius (the next layer sits about a
+#: diameter higher).
+DEFAULT_TOLERANCE: dict[str, float] = {"coordination": 0.0, "bottom_layer": 0.5}
 
 
 _SHAPE_MARK = {"scalar": "", "vector": "[3]", "per_grain": "[N]"}

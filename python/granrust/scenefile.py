@@ -31,7 +31,7 @@ import tomli_w
 from granrust.errors import SceneError
 from granrust.materials import (DAMPING_LAWS, GRAIN_DENSITY, GRAIN_RADIUS, LID_MASS, STEEL_POISSON, STEEL_YOUNG,
                                 TABLES, ContactParams, rayleigh_material)
-from granrust.observables import REGISTRY
+from granrust.observables import DEFAULT_TOLERANCE, REGISTRY
 from granrust.scenes.mesh import read_mesh_file
 from granrust.scenes.scene import Built
 from granrust.scenes.vane import DRIVE_TORQUE, VANE_N_HIGH, VANE_N_LONG, VANE_SPHERE_MASS, VANE_SPHERE_RADIUS
@@ -648,17 +648,18 @@ def _resolve_record(raw: Any, scene: dict) -> dict:
             path = t.key(name)
         entry["every"] = _every(path, entry["interval"], dt)
         entry["interval"] = entry["every"] * dt
-        if name == "coordination":
-            entry["tolerance"] = sub.float("tolerance", 0.0, lo=0.0, lo_open=False) if sub else 0.0
-        if name == "wall_force":
+        if "tolerance" in options:
+            default_tolerance = DEFAULT_TOLERANCE[name]
+            entry["tolerance"] = sub.float("tolerance", default_tolerance, lo=0.0, lo_open=False) if sub else default_tolerance
+        if "wall" in options:
             default_wall = "mesh" if scene["container"]["kind"] == "mesh" else "bottom"
             wall = sub.raw("wall", default_wall) if sub else default_wall
             if isinstance(wall, bool) or not isinstance(wall, (str, int)) or (isinstance(wall, int) and wall < 0):
-                raise SceneError(f"[record].wall_force.wall = {wall!r}: expected a wall name such as \"bottom\" "
+                raise SceneError(f"[record].{name}.wall = {wall!r}: expected a wall name such as \"bottom\" "
                                  "or a wall index >= 0")
             entry["wall"] = wall
-        if name == "vane" and scene["vane"] is None:
-            raise SceneError("[record].vane needs a [vane] section")
+        if name in ("vane", "vane_kinetic_energy") and scene["vane"] is None:
+            raise SceneError(f"[record].{name} needs a [vane] section")
         if name == "lid" and scene["lid"] is None:
             raise SceneError("[record].lid needs a [lid] section")
         out[name] = entry

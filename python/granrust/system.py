@@ -15,6 +15,7 @@ import numpy as np
 from granrust import _core
 from granrust.errors import SceneError
 from granrust.materials import GRAIN_DENSITY, LID_MASS, ROW, STEEL_STEEL, STEEL_WALL, ContactParams, rayleigh_material
+from granrust.observables import DEFAULT_TOLERANCE, REGISTRY
 
 STANDARD_GRAVITY = 9.81
 
@@ -616,7 +617,7 @@ class System:
         """(linear, orbital angular, spin angular) momentum about the origin."""
         return self._core.momentum()
 
-    def observe(self, name: str, *, wall: int | None = None, tolerance: float = 0.0, body: int = 0) -> dict:
+    def observe(self, name: str, *, wall: int | None = None, tolerance: float | None = None, body: int = 0) -> dict:
         """The observable ``name`` now (names and fields of the HDF5 contract, DESIGN.md):
         ``vane`` (theta, omega), ``lid`` (z, vz), ``collective_rotation`` (omega_c eq. 3.1,
         theta_c eq. 3.2; needs ``track_collective``), ``angular_momentum`` (m_ax, m_rot about
@@ -625,11 +626,19 @@ class System:
         ``tolerance`` x the smaller radius count, sec. 5.2.1), ``wall_force`` (normal,
         tangential, profile of wall ``wall``; needs it in ``track_walls``),
         ``energy_balance`` (drive_work, dissipated, kinetic, potential, elastic, residual;
-        needs ``track_energy``). Grain observables exclude body spheres."""
+        needs ``track_energy``), ``moment_of_inertia`` (axial = sum m r^2 about ``axis``, eq.
+        3.4), ``vane_kinetic_energy`` (kinetic = I omega^2/2 and inertia I of body ``body``,
+        sec. 6.2), ``bottom_layer`` (vx_sum, count and per-grain compenetration of the grains
+        within ``tolerance`` x R of plane wall ``wall``, default tolerance 0.5; fig. 5.5).
+        Grain observables exclude body spheres; ``tolerance`` defaults to
+        :data:`granrust.observables.DEFAULT_TOLERANCE`."""
         ax = tuple(map(float, self.axis))
-        values = self._core.observe(name, axis=ax, wall=wall, tolerance=tolerance, body=body)
-        if "profile" in values:
-            values["profile"] = values["profile"][: self._n_grains]
+        tol = DEFAULT_TOLERANCE.get(name, 0.0) if tolerance is None else float(tolerance)
+        values = self._core.observe(name, axis=ax, wall=wall, tolerance=tol, body=body)
+        if name in REGISTRY:
+            for f in REGISTRY[name].fields:
+                if f.shape == "per_grain":
+                    values[f.name] = values[f.name][: self._n_grains]
         return values
 
     def drive_displacement(self) -> float:

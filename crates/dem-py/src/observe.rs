@@ -74,6 +74,23 @@ pub fn observe<'py>(
             d.set_item("elastic", e.elastic)?;
             d.set_item("residual", e.residual)?;
         }
+        "moment_of_inertia" => {
+            d.set_item("axial", s.axial_moment_of_inertia(axis))?;
+        }
+        "vane_kinetic_energy" => {
+            let (kinetic, inertia) = s
+                .vane_kinetic_energy(body)
+                .ok_or_else(|| scene_error(&format!("observable 'vane_kinetic_energy': the system has no body {body}")))?;
+            d.set_item("kinetic", kinetic)?;
+            d.set_item("inertia", inertia)?;
+        }
+        "bottom_layer" => {
+            let w = wall.ok_or_else(|| scene_error("observable 'bottom_layer' needs wall=<index> (the plate)"))?;
+            let layer = s.bottom_layer(w, tolerance).map_err(|e| scene_error(&format!("observable 'bottom_layer': {e}")))?;
+            d.set_item("vx_sum", layer.vx_sum)?;
+            d.set_item("count", layer.count as f64)?;
+            d.set_item("compenetration", layer.compenetration.into_pyarray(py))?;
+        }
         other => {
             return Err(scene_error(&format!(
                 "unknown observable '{other}' (expected {})",

@@ -59,11 +59,12 @@ class Built:
     walls: dict[str, int] = field(default_factory=dict)
     info: dict = field(default_factory=dict)
 
-    def wall_index(self, wall: str | int) -> int:
-        """The index of a wall given by name ("bottom", ...) or index."""
+    def wall_index(self, wall: str | int, key: str = "[record].wall_force.wall") -> int:
+        """The index of a wall given by name ("bottom", ...) or index (``key`` names the scene
+        key that gave it, for the error)."""
         if isinstance(wall, int):
             return wall
         if wall not in self.walls:
-            raise SceneError(f"[record].wall_force.wall = {wall!r}: the container's walls are "
+            raise SceneError(f"{key} = {wall!r}: the container's walls are "
                              f"{', '.join(map(repr, self.walls)) or '(none named)'}, or give an index")
         return self.walls[wall]

@@ -121,6 +121,31 @@ pub const OBSERVABLES: &[Observable] = &[
         tracker: Some("track_energy"),
         doc: "work done by the drive, energy dissipated, the energies, and the residual of the balance",
     },
+    Observable {
+        name: "moment_of_inertia",
+        fields: &[scalar("axial", "kg m^2")],
+        options: &[],
+        tracker: None,
+        doc: "the grains' moment of inertia about the container axis, I = sum m_i r_i^2 with r_i the distance from the axis (eq. 3.4, fig. 3.7)",
+    },
+    Observable {
+        name: "vane_kinetic_energy",
+        fields: &[scalar("kinetic", "J"), scalar("inertia", "kg m^2")],
+        options: &[],
+        tracker: None,
+        doc: "the vane's I omega^2/2 and its moment of inertia I; the time average minus I <omega>^2/2 is K_v = I Var(omega)/2 (sec. 6.2, fig. 6.1b)",
+    },
+    Observable {
+        name: "bottom_layer",
+        fields: &[
+            scalar("vx_sum", "m/s"),
+            scalar("count", "1"),
+            Field { name: "compenetration", shape: Shape::PerGrain, unit: "m" },
+        ],
+        options: &["wall", "tolerance"],
+        tracker: None,
+        doc: "the grains within tolerance x R of a plane wall (default the bottom plate, tolerance 0.5): the sum of their v_x and their number, and each grain's compenetration max(0, R - d) with the plate (sec. 5.2.2, fig. 5.5)",
+    },
 ];
 
 /// The observable called `name`.
@@ -147,5 +172,9 @@ mod tests {
         }
         assert_eq!(observable("wall_force").unwrap().tracker, Some("track_walls"));
         assert!(observable("nothing").is_none());
+        // Computed from the state when recorded: nothing accumulates in the step loop.
+        for name in ["moment_of_inertia", "vane_kinetic_energy", "bottom_layer"] {
+            assert_eq!(observable(name).unwrap().tracker, None, "{name}");
+        }
     }
 }
