@@ -4,8 +4,8 @@ preparation of ``granrust.scenes.cylinder``):
 
 - **definition**: Omega_c of eq. 3.1, (1/N) sum_i (r_i x v_i)_z / r_i^2, against the rigid-body
   angular velocity M_c^ax / I = sum m (r x v)_z / sum m r^2 (eq. 3.4; weights r^2 instead of
-  1/r^2) and against Omega_c without the grains nearer the axis than r_min (the 1/r^2 weight makes
-  them dominate; the funnel's apex is on the axis, so grains sit there);
+  1/r^2) and against Omega_c without the grains nearer the axis than r_min, or without those in
+  the funnel's apex (the 1/r^2 weight makes grains near the axis dominate; the apex is on it);
 - **sampling and filtering**: Omega_c of every step against its samples every 5e-4 s, and the
   finite difference of the angles theta_i over the sampling interval (what a post-processing of
   LAMMPS' positions dumped every 5e-4 s gives: the average of Omega_c over the interval);
@@ -53,7 +53,15 @@ def collective(pos: np.ndarray, vel: np.ndarray, mass: np.ndarray, radius: float
     for k in R_MIN:
         keep = r2 >= (k * radius) ** 2
         out[f"omega_c_r{k:g}"] = float(theta_dot[keep].mean())
+    apex = _at_apex(pos, radius)
+    out["omega_c_no_apex"] = float(theta_dot[~apex].mean())
     return out
+
+
+def _at_apex(pos: np.ndarray, radius: float) -> np.ndarray:
+    """The grains in the funnel's apex: centres below 3 R (the apex is at z = 0; a grain resting
+    in it has its centre at R / cos(15.8 deg) = 1.04 R) and within 2.5 R of the axis."""
+    return (pos[:, 2] < 3.0 * radius) & (np.hypot(pos[:, 0], pos[:, 1]) < 2.5 * radius)
 
 
 def prepare(gamma: float, seed: int, threads: int, grains: int):
@@ -74,6 +82,7 @@ def run(gamma: float, duration: float, skip: float, seed: int, threads: int, gra
     theta_prev = None
     fd: list[float] = []
     count = np.zeros(len(R_MIN))
+    apex = 0.0
     t0 = time.perf_counter()
     for _ in range(int(round((duration - skip) / (k * s.dt)))):
         s.run(k)
@@ -90,6 +99,7 @@ def run(gamma: float, duration: float, skip: float, seed: int, threads: int, gra
         theta_prev = theta
         r = np.hypot(pos[:, 0], pos[:, 1])
         count += np.array([np.sum(r < q * radius) for q in R_MIN])
+        apex += np.sum(_at_apex(pos, radius))
     t_run = time.perf_counter() - t0
     # Every step over a short window, for the sampling test.
     per_step = []
@@ -98,7 +108,7 @@ def run(gamma: float, duration: float, skip: float, seed: int, threads: int, gra
         per_step.append(collective(s.position, s.velocity, mass, radius)["omega_c"])
     n = len(series["omega_c"])
     out = {key: np.asarray(v) for key, v in series.items()}
-    out.update(fd=np.asarray(fd), per_step=np.asarray(per_step), near_axis=count / n, dt=np.float64(s.dt),
+    out.update(fd=np.asarray(fd), per_step=np.asarray(per_step), near_axis=count / n, at_apex=np.float64(apex / n), dt=np.float64(s.dt),
                sample=np.float64(k * s.dt), t_build=np.float64(t_build), t_run=np.float64(t_run),
                gamma=np.float64(gamma), n_grains=np.int64(s.n))
     return out
@@ -132,8 +142,8 @@ def report(d: dict[str, np.ndarray]) -> str:
              f"(build {float(d['t_build']):.0f} s, run {float(d['t_run']):.0f} s of wall); thesis q1 + q2 = "
              f"{THESIS_Q.get(gamma, float('nan')):.3g} s^-2", "",
              "| series | Var [s^-2] | below 100 Hz | below 50 Hz |", "|---|---|---|---|"]
-    names = ["omega_c", "fd", "rigid", *[f"omega_c_r{k:g}" for k in R_MIN]]
-    for name in names:
+    names = ["omega_c", "fd", "rigid", *[f"omega_c_r{k:g}" for k in R_MIN], "omega_c_no_apex"]
+    for name in (n for n in names if n in d):
         x = d[name]
         lines.append(f"| {name} | {np.var(x):.3g} | {band_variance(x, dt, 100.0):.3g} | {band_variance(x, dt, 50.0):.3g} |")
     ps = d["per_step"]
@@ -141,8 +151,14 @@ def report(d: dict[str, np.ndarray]) -> str:
     boxcar = ps[: len(ps) // k * k].reshape(-1, k).mean(axis=1)
     lines += ["", f"per step over {WINDOW:g} s: Var = {np.var(ps):.3g}; its samples every {dt:g} s: "
               f"{np.var(ps[::k]):.3g}; its averages over {dt:g} s: {np.var(boxcar):.3g}",
-              "grains nearer the axis than " + ", ".join(f"{q:g} R: {c:.1f}" for q, c in zip(R_MIN, d["near_axis"])),
+              "grains nearer the axis than " + ", ".join(f"{q:g} R: {c:.1f}" for q, c in zip(R_MIN, d["near_axis"]))
+              + (f"; in the apex (z < 3 R, r < 2.5 R): {float(d['at_apex']):.1f}" if "at_apex" in d else ""),
               ]
+    quarters = {name: [float(np.var(c)) for c in np.array_split(d[name], 4)] for name in ("omega_c", "omega_c_r1")}
+    lines.append("Var over the run's four quarters (max/min): " + "; ".join(
+        f"{name} " + ", ".join(f"{v:.3g}" for v in q) + f" ({max(q) / min(q):.1f})" for name, q in quarters.items()))
+    if "kernel" in d:
+        lines.append(f"kernel's Omega_c against eq. 3.1 here: max |difference| = {np.max(np.abs(d['kernel'] - d['omega_c'])):.2g} s^-1")
     try:
         q_sum, q_slow = fitted_q(d["omega_c"], dt)
         lines.append(f"two-OU fit of Omega_c (f <= 100 Hz): q1 + q2 = {q_sum:.3g} s^-2 (larger-tau component {q_slow:.3g})")
