@@ -2,8 +2,9 @@
 //! layers, sec. 5.2.2) and their contact with it (fig. 5.5). A grain of radius R_j
 //! compenetrates the plate by delta_j = R_j - d_j, d_j the distance of its centre from the
 //! plane (positive part); it belongs to the bottom layer when its gap d_j - R_j is below
-//! `tolerance` R_j. The next layer of a packing sits about a diameter higher (gap ~ 0.7-1.7 R),
-//! so the default tolerance 0.5 separates them. The x-velocities of the bottom grains sum to
+//! `tolerance` R_j. The next layer sits higher: in the hexagonal crystals of sec. 5.1.3 its gap
+//! is sqrt(3) R, so the default tolerance 0.5 (as `granrust.analysis.bottom_layer`'s half
+//! radius) separates them; a random polydisperse layer may need a smaller one. The x-velocities of the bottom grains sum to
 //! v_x = sum_j v_xj, the abscissa of fig. 5.5b-d: the plate's tangential force F_x^T acts on
 //! these grains only.
 
