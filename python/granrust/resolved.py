@@ -252,8 +252,8 @@ class ObservableRecord(_Section):
 
     interval: float  #: s, = every * dt
     every: int  #: steps between samples
-    tolerance: float | None = None  #: coordination only: overlap counted as a contact (m)
-    wall: str | int | None = None  #: wall_force only: the wall's name or index
+    tolerance: float | None = None  #: observables with a tolerance option (coordination's gap, m; bottom_layer's height, R)
+    wall: str | int | None = None  #: observables with a wall option (wall_force, bottom_layer): the wall's name or index
 
     OPTIONAL: ClassVar[tuple[str, ...]] = ("tolerance", "wall")
 
