@@ -13,10 +13,12 @@ import math
 
 import numpy as np
 import pytest
+from scipy.optimize import minimize
+from scipy.spatial import cKDTree
 
 from granrust import accuracy
 from granrust.errors import SceneError
-from granrust.scenes import TABLE_A1, TABLE_A3
+from granrust.scenes import TABLE_A1, TABLE_A3, ConeCylinder
 from granrust.system import ContactParams, PlaneWall, SineMotion, System
 
 R = 2e-3
@@ -137,3 +139,179 @@ def test_radius_ratio_ten():
     assert s.resolved_dt < 0.2 * 6.7467e-5 / 5
     assert np.abs(p1 - p0).max() < 1e-12 * np.abs(p0).max()
     assert abs(e - e_ref) < 1e-3
+
+
+CONE = ConeCylinder()
+
+
+def grain_in_cone(offset: tuple[float, float]) -> System:
+    """One grain in the funnel of the thesis' container (table A.1), ``offset`` (m) from
+    its axis, released touching the near generator."""
+    a = CONE.slope
+    z = (R + math.hypot(*offset) * math.sin(a)) / math.cos(a)
+    return System(np.array([[offset[0], offset[1], z]]), R, contacts=TABLE_A1.grain, walls=CONE.walls(TABLE_A1.wall),
+                  domain=((-0.05, -0.05, -0.01), (0.05, 0.05, 0.06)))
+
+
+@pytest.mark.parametrize("offset", [(0.0, 0.0), (1.5e-4, 0.0), (0.0, -2e-6)])
+def test_a_grain_on_and_near_the_cone_apex_settles(offset):
+    """Near the apex the sphere reaches both generators of its meridian plane; each is a
+    contact with its own history, so the lateral force goes continuously through zero on
+    the axis and the wall's damping settles the grain. With one contact at the closest
+    point the lateral force flipped as the centre crossed the axis and a grain released
+    0.15 mm off it kept a 3e-4 m/s jitter for ever."""
+    s = grain_in_cone(offset)
+    s.run(int(round(1.5 / s.resolved_dt)))
+    speed = float(np.abs(s.velocity).max())
+    spin = float(np.abs(s.omega).max())
+    before = s.position.copy()
+    s.run(int(round(0.05 / s.resolved_dt)))
+    moved = float(np.abs(s.position - before).max())
+    print(f"\noffset {offset}: |v| {speed:.1e} m/s, |w| {spin:.1e} rad/s after 1.5 s; moved {moved:.1e} m in 50 ms; "
+          f"rest at rho = {math.hypot(*s.position[0, :2]):.2e} m")
+    assert speed < 1e-11
+    assert spin < 1e-8
+    assert moved < 1e-12
+
+
+def test_a_grain_closing_in_on_the_apex_off_the_coordinate_planes_stays_near_rest():
+    """Not solved: released off the meridian planes of x and y, the grain ends in a bounce
+    and spin of about 1e-6 m/s about the axis (round-off turns its meridian plane; see
+    ``wall::cone``), a hundred times below the single contact's jitter, and bounded."""
+    s = grain_in_cone((-0.9e-4, 1.2e-4))
+    s.run(int(round(2.0 / s.resolved_dt)))
+    speed = float(np.abs(s.velocity).max())
+    print(f"\n|v| {speed:.1e} m/s after 2 s, rho = {math.hypot(*s.position[0, :2]):.1e} m")
+    assert speed < 2e-5
+
+
+@pytest.mark.parametrize("mu", [0.0, 0.5])
+def test_a_grain_on_the_cone_axis_rests_on_two_hertz_contacts(mu):
+    """On the axis the sphere touches the cone's two generators of its meridian plane at
+    the same overlap. At rest the wall's force carries the weight (vertical sum m g to
+    1e-9, no lateral force) and the normal load of each contact, ``N = F_normal,z / (2
+    cos slope)``, is the Hertz load of its overlap ``R - z cos slope`` to 1e-9."""
+    wall = dataclasses.replace(TABLE_A1.wall, mu=mu) if mu == 0.0 else TABLE_A1.wall
+    a = CONE.slope
+    load = MASS * 9.81 / (2 * math.cos(a))
+    hertz = (load / (wall.kn * math.sqrt(R))) ** (2 / 3)
+    s = System(np.array([[0.0, 0.0, (R - 0.7 * hertz) / math.cos(a)]]), R, contacts=TABLE_A1.grain,
+               walls=CONE.walls(wall, tangential=mu > 0), domain=((-0.05, -0.05, -0.01), (0.05, 0.05, 0.06)), track_walls=(0,))
+    s.run(40000)
+    assert float(np.abs(s.velocity).max()) < 1e-12
+    f = s.observe("wall_force", wall=0)
+    total = np.asarray(f["normal"]) + np.asarray(f["tangential"])
+    overlap = R - s.position[0, 2] * math.cos(a)
+    each = float(np.asarray(f["normal"])[2]) / (2 * math.cos(a))
+    errors = (total[2] / (MASS * 9.81) - 1, overlap / ((each / (wall.kn * math.sqrt(R))) ** (2 / 3)) - 1, overlap / hertz - 1)
+    print(f"\nmu = {mu}: weight error {errors[0]:.1e}, Hertz error {errors[1]:.1e} (frictionless load: {errors[2]:.1e}); "
+          f"lateral {np.abs(total[:2]).max():.1e} N")
+    assert abs(errors[0]) < 1e-9 and abs(errors[1]) < 1e-9
+    assert np.abs(total[:2]).max() < 1e-9 * MASS * 9.81
+    if mu == 0.0:
+        assert abs(errors[2]) < 1e-9
+
+
+def jammed_pack(n: int, fraction: float, seed: int, iterations: int = 400) -> tuple[np.ndarray, float]:
+    """A random periodic pack of ``n`` grains of radius R at volume ``fraction``, made
+    reproducibly by the infinitely fast quench of jamming studies (O'Hern et al., PRE 68,
+    011306): uniform random centres in the box, then the Hertz elastic energy of the
+    overlaps, ``sum 2/5 delta^(5/2)``, minimised (L-BFGS, ``iterations`` steps) to a
+    nearly force-balanced pack. Monodisperse spheres jam so near phi = 0.64. Returns the
+    positions and the box edge."""
+    rng = np.random.default_rng(seed)
+    edge = (n * 4.0 / 3.0 * math.pi * R**3 / fraction) ** (1.0 / 3.0)
+
+    def energy(flat: np.ndarray) -> tuple[float, np.ndarray]:
+        p = np.mod(flat.reshape(n, 3), edge)
+        pairs = cKDTree(p, boxsize=edge).query_pairs(2 * R, output_type="ndarray")
+        d = p[pairs[:, 0]] - p[pairs[:, 1]]
+        d -= edge * np.round(d / edge)
+        dist = np.linalg.norm(d, axis=1)
+        delta = (2 * R - dist) / R
+        push = (delta**1.5 / dist)[:, None] * d / R  # -dE/dx of the first grain of each pair
+        grad = np.zeros((n, 3))
+        np.add.at(grad, pairs[:, 0], -push)
+        np.add.at(grad, pairs[:, 1], push)
+        return 0.4 * float(np.sum(delta**2.5)), grad.ravel()
+
+    start = rng.uniform(0.0, edge, (n, 3)).ravel()
+    result = minimize(energy, start, jac=True, method="L-BFGS-B", options=dict(maxiter=iterations, gtol=0.0, ftol=0.0))
+    return np.mod(result.x.reshape(n, 3), edge), edge
+
+
+def pack_contacts(pos: np.ndarray, edge: float) -> tuple[np.ndarray, float, int]:
+    """Overlap / R of every touching pair (minimum image), the mean coordination of the
+    grains that carry load, and how many rattlers (grains left with fewer than 4 contacts
+    once the other rattlers are removed) there are."""
+    pairs = cKDTree(pos, boxsize=edge).query_pairs(2 * R, output_type="ndarray")
+    d = pos[pairs[:, 0]] - pos[pairs[:, 1]]
+    d -= edge * np.round(d / edge)
+    carrying = np.ones(len(pos), dtype=bool)
+    for _ in range(len(pos)):
+        kept = carrying[pairs[:, 0]] & carrying[pairs[:, 1]]
+        now = np.bincount(pairs[kept].ravel(), minlength=len(pos)) >= 4
+        if np.array_equal(now, carrying):
+            break
+        carrying = now
+    return (2 * R - np.linalg.norm(d, axis=1)) / R, 2 * kept.sum() / carrying.sum(), int((~carrying).sum())
+
+
+def test_near_jammed_pack_at_phi_064():
+    """256 grains quenched at phi = 0.64, random close packing: the pack is jammed, with
+    about the isostatic coordination (6 for frictionless spheres, without the few
+    rattlers) at overlaps below 2 % of the radius. Shaken
+    (0.1 m/s) with table A.1's friction in the periodic box it runs with a bounded residual
+    (about 20 % of the dissipated energy at 0.2 t_ray, 3 % at 0.1 t_ray: a dense pack needs
+    a smaller step than binary impacts) that falls at second order, no NaN and no energy
+    growth (the residual is the run's
+    only energy source). Deep initial overlaps are refused (test_core_errors.py), mu = 0
+    and mu = 1 run above."""
+    n = 256
+    pos, edge = jammed_pack(n, 0.64, seed=2)
+    phi = n * 4.0 / 3.0 * math.pi * R**3 / edge**3
+    overlaps, z, rattlers = pack_contacts(pos, edge)
+    print(f"\npack: phi {phi:.4f}, z {z:.2f} without {rattlers} rattlers, mean overlap {overlaps.mean():.1e} R, "
+          f"largest {overlaps.max():.1e} R")
+    assert abs(phi - 0.64) < 0.005
+    assert 5.8 < z < 7.0 and rattlers < 0.1 * n
+    assert overlaps.mean() < 0.01 and overlaps.max() < 0.03
+
+    def shaken(fraction: float) -> System:
+        v = np.random.default_rng(9).normal(0.0, 0.1, (n, 3))
+        return System(pos, R, contacts=TABLE_A1.grain, gravity=(0, 0, 0), periodic=(True,) * 3, velocities=v - v.mean(axis=0),
+                      domain=((0, 0, 0), (edge,) * 3), max_initial_overlap=0.05, dt_fraction=fraction, track_energy=True)
+
+    results = []
+    for fraction in (0.2, 0.1):
+        s = shaken(fraction)
+        start = sum(s.kinetic_energy()) + sum(s.elastic_energy())
+        worst, _ = run_bed(s, 0.01)
+        end = sum(s.kinetic_energy()) + sum(s.elastic_energy())
+        results.append(worst)
+        print(f"dt = {fraction} t_ray: residual {worst:.1e} of the dissipated energy; energy {start:.3e} -> {end:.3e} J")
+        assert end < start
+    # Six stiff contacts per grain: the default step's residual is larger than in the
+    # loose beds (about 20 %), and it is the integration error it claims to be.
+    assert results[0] < 0.3
+    assert results[0] / results[1] > 3.5
+
+
+def test_cone_contacts_survive_a_checkpoint():
+    """The cone keeps two contact histories per grain (near and opposite generator): a
+    run restored from a snapshot taken while a grain touches both continues bitwise, and
+    a checkpoint with one history per grain (written before the second contact existed)
+    is still accepted, its opposite contacts starting afresh."""
+    s = grain_in_cone((2e-6, 1e-6))
+    s.run(3000)
+    state = s.snapshot()
+    assert len(state["wall_shear"][0]) == 2 and np.abs(state["wall_shear"][0]).max() > 0
+    s.run(2000)
+    again = grain_in_cone((2e-6, 1e-6))
+    again.restore(state)
+    again.run(2000)
+    assert np.array_equal(s.position, again.position) and np.array_equal(s.omega, again.omega)
+    old = dict(state, **{k: [state[k][0][:1], *state[k][1:]] for k in ("wall_shear", "wall_normal_force", "wall_normal_damping")})
+    again.restore(old)
+    again.run(10)
+    assert np.all(np.isfinite(again.position))

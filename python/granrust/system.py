@@ -118,8 +118,10 @@ class CylinderWall(_Wall):
 @dataclass(frozen=True, kw_only=True)
 class ConeWall(_Wall):
     """A funnel with its apex down at ``apex``: the surface ``z = z_apex + rho tan(slope)``
-    (``slope`` in rad above the horizontal); grains live above it. A grain on the axis
-    touches it along a ring and feels a vertical force (finite at the apex)."""
+    (``slope`` in rad above the horizontal); grains live above it. A grain touches the near
+    generator of its meridian plane and, close to the axis, the opposite one too: two
+    contacts with their own histories, so the lateral force goes continuously through zero
+    on the axis, where a grain rests on both (finite at the apex)."""
 
     apex: tuple[float, float, float]
     slope: float

@@ -133,8 +133,15 @@ impl System {
         if s.history.len() != s.pairs.len() {
             return bad(format!("{} contact histories for {} pairs", s.history.len(), s.pairs.len()));
         }
-        if s.wall_history.len() != self.walls.len() || s.wall_history.iter().any(|w| w.len() != n) {
+        if s.wall_history.len() != self.walls.len() {
             return bad(format!("wall histories for {} walls, system has {}", s.wall_history.len(), self.walls.len()));
+        }
+        let mut wall_history = Vec::with_capacity(self.walls.len());
+        for (w, (wall, saved)) in self.walls.iter().zip(&s.wall_history).enumerate() {
+            match wall.shape.histories_from(saved, n) {
+                Some(h) => wall_history.push(h),
+                None => return bad(format!("wall {w} has {} contact histories for {n} particles", saved.len())),
+            }
         }
         if let Some(p) = s.pairs.iter().find(|p| p[0] >= p[1] || p[1] as usize >= n) {
             return bad(format!("pair {p:?} is not an ordered pair of particle slots"));
@@ -161,7 +168,7 @@ impl System {
         p.damping.clone_from(&s.damping);
         self.reference.clone_from(&s.reference);
         self.list = PairList::from_parts(s.pairs.clone(), s.history.clone(), &s.reference, &self.domain);
-        self.wall_history.clone_from(&s.wall_history);
+        self.wall_history = wall_history;
         for gaps in &mut self.wall_gaps {
             gaps.invalidate();
         }

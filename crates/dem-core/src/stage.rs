@@ -87,8 +87,8 @@ impl System {
 
     fn push_wall(&mut self, wall: Wall, recorded: bool) {
         let n = self.parts.len();
+        self.wall_history.push(wall.shape.new_histories(n));
         self.walls.push(wall);
-        self.wall_history.push(vec![ContactHistory::default(); n]);
         self.wall_gaps.push(MeshGaps::default());
         self.wall_record.push(Vec::new());
         self.wall_dissipation.push(Vec::new());

@@ -17,7 +17,7 @@ use crate::state::{Particles, Vec3, NO_BODY};
 use crate::body::{Clump, ClumpSpec, Lid};
 use crate::observe::{Trackers, Tracking};
 use crate::observe::trackers_impl::{CollectiveTracker, EnergyTracker};
-use crate::wall::{wall_forces, Drive, MeshGaps, Shape, Wall, WallRecord};
+use crate::wall::{permute_histories, wall_forces, Drive, MeshGaps, Shape, Wall, WallRecord};
 
 /// When the Verlet list is rebuilt.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -189,7 +189,7 @@ impl System {
         let tsuji = cfg.table.any_tsuji();
         let mut system = Self {
             grid: CellGrid::new(&cfg.domain, range, n),
-            wall_history: vec![vec![ContactHistory::default(); n]; cfg.walls.len()],
+            wall_history: cfg.walls.iter().map(|w| w.shape.new_histories(n)).collect(),
             wall_gaps: vec![MeshGaps::default(); cfg.walls.len()],
             wall_record: vec![Vec::new(); cfg.walls.len()],
             wall_dissipation: vec![Vec::new(); cfg.walls.len()],
@@ -522,8 +522,7 @@ impl System {
         if order.iter().enumerate().any(|(k, &o)| k != o) {
             self.parts.permute(&order);
             for history in &mut self.wall_history {
-                let old = std::mem::take(history);
-                *history = order.par_iter().map(|&k| old[k]).collect();
+                permute_histories(history, &order);
             }
         }
         let Self { parts, domain, grid, skin, pool, .. } = self;

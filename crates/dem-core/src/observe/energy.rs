@@ -2,7 +2,7 @@
 
 use crate::contact::elastic_energy;
 use crate::state::Vec3;
-use crate::system::{surface_contact, System};
+use crate::system::System;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KineticEnergy {
@@ -55,9 +55,11 @@ impl System {
         }
         for (w, (wall, history)) in self.walls.iter().zip(&self.wall_history).enumerate() {
             let offset = self.wall_motion(w).0;
+            let per = wall.shape.contacts_per_grain();
             for i in 0..p.len() {
-                if let Some((_, delta)) = surface_contact(&wall.shape, &(p.position[i] - offset), p.radius[i]) {
-                    let s = if wall.has_friction() { history[i].shear } else { Vec3::zeros() };
+                let found = wall.shape.contacts(&(p.position[i] - offset), p.radius[i]);
+                for (k, (_, delta)) in found.iter().enumerate().filter_map(|(k, c)| c.map(|c| (k, c))) {
+                    let s = if wall.has_friction() { history[i * per + k].shear } else { Vec3::zeros() };
                     let (n, t) = elastic_energy(&wall.params, p.radius[i], delta, &s);
                     e.normal += n;
                     e.tangential += t;

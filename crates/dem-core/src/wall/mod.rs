@@ -15,6 +15,7 @@ pub use motion::{Drive, NoiseDrive};
 pub use pass::{wall_forces, MeshGaps, WallRecord};
 pub use plane::Plane;
 
+use crate::contact::ContactHistory;
 use crate::species::ContactParams;
 use crate::state::Vec3;
 
@@ -58,10 +59,56 @@ impl Shape {
             Shape::Mesh(s) => s.contact(centre, radius),
         }
     }
+
+    /// Every contact of a sphere with the shape, in the order of its histories (the
+    /// cone's second contact is its opposite generator near the axis).
+    pub fn contacts(&self, centre: &Vec3, radius: f64) -> [Option<(Vec3, f64)>; 2] {
+        match self {
+            Shape::Cone(s) => [s.contact(centre, radius), s.opposite(centre, radius)],
+            _ => [self.contact(centre, radius), None],
+        }
+    }
+
+    /// How many contacts (and contact histories) a grain can have with the shape.
+    pub fn contacts_per_grain(&self) -> usize {
+        match self {
+            Shape::Cone(_) => Cone::CONTACTS,
+            _ => 1,
+        }
+    }
+
+    /// Fresh contact histories for `n` grains: `contacts_per_grain` consecutive entries
+    /// per grain slot.
+    pub fn new_histories(&self, n: usize) -> Vec<ContactHistory> {
+        vec![ContactHistory::default(); n * self.contacts_per_grain()]
+    }
+
+    /// Histories of `n` grains from a checkpoint, which may predate the cone's second
+    /// contact (one entry per grain): the missing entries start untouched.
+    pub fn histories_from(&self, saved: &[ContactHistory], n: usize) -> Option<Vec<ContactHistory>> {
+        let per = self.contacts_per_grain();
+        match saved.len() {
+            len if len == n * per => Some(saved.to_vec()),
+            len if len == n => Some(saved.iter().flat_map(|h| std::iter::once(*h).chain(std::iter::repeat(ContactHistory::default()).take(per - 1))).collect()),
+            _ => None,
+        }
+    }
+}
+
+/// Re-order the wall histories `history` of `order.len()` grains as the grains were:
+/// grain slot `k` takes the entries of old slot `order[k]`.
+pub fn permute_histories(history: &mut Vec<ContactHistory>, order: &[usize]) {
+    let per = history.len() / order.len().max(1);
+    let old = std::mem::take(history);
+    *history = if per == 1 { order.iter().map(|&k| old[k]).collect() } else { order.iter().flat_map(|&k| old[k * per..(k + 1) * per].iter().copied()).collect() };
 }
 
 /// Closest-point contact of a sphere with a surface in the surface's rest frame.
 pub trait Surface: Sync {
+    /// How many contacts a grain can have with the surface: one, or two for the cone (its
+    /// near and opposite generators, module `cone`).
+    const CONTACTS: usize = 1;
+
     /// Unit normal (from the surface towards the centre) and overlap, if touching.
     fn contact(&self, centre: &Vec3, radius: f64) -> Option<(Vec3, f64)>;
 
@@ -71,6 +118,17 @@ pub trait Surface: Sync {
     fn contact_of(&self, _i: usize, centre: &Vec3, radius: f64) -> Option<(Vec3, f64)> {
         self.contact(centre, radius)
     }
+
+    /// The second contact, where `CONTACTS` is 2.
+    #[inline(always)]
+    fn second_contact(&self, _centre: &Vec3, _radius: f64) -> Option<(Vec3, f64)> {
+        None
+    }
+
+    /// Carry the histories of the two contacts from where the centre was at `before`
+    /// (where `CONTACTS` is 2: the cone's).
+    #[inline(always)]
+    fn follow(&self, _centre: &Vec3, _before: &Vec3, _history: &mut [ContactHistory]) {}
 }
 
 /// A wall: its shape, contact parameters, tangential switch, lever-arm rule, and whether

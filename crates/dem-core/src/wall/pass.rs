@@ -162,27 +162,61 @@ pub fn wall_forces(
     }
 }
 
-/// The contact of grain `i` with the wall: its normal and the kernel's output, or `None`
-/// (then the grain's history with this wall ends). With `EDGE`, a grain that left the
-/// surface during the step (within `reach` of it) gets the release correction. Only the
-/// grains that reach the surface read their velocities (most grains are far from a wall).
+/// The contacts of grain `i` with the wall (`history` holds one entry per contact the
+/// surface can make): each one's normal and the kernel's output, or `None`. A surface with
+/// two contacts (the cone) first carries their histories from where the centre was at the
+/// last step, `x - v dt` (the drift moved it with the half-step velocity the pass sees).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn grain_contact<S: Surface, T: Tangential, D: NormalDamping, const ENERGY: bool, const EDGE: bool>(
+fn grain_contacts<S: Surface, T: Tangential, D: NormalDamping, const ENERGY: bool, const EDGE: bool>(
     wall: &Wall,
     surface: &S,
     i: usize,
-    (offset, wall_velocity): (Vec3, Vec3),
+    motion: (Vec3, Vec3),
     grains: &GrainView<'_>,
-    history: &mut ContactHistory,
+    history: &mut [ContactHistory],
     rule: &StepRule,
     reach: f64,
-) -> Option<(Vec3, ContactOutput)> {
+) -> [Option<(Vec3, ContactOutput)>; 2] {
     let r = grains.radius[i];
     // Every surface's overlap is linear in the radius: asking with `r + reach` finds the
     // grains up to `reach` away, with the same normal.
     let probe = if EDGE { r + reach } else { r };
-    let found = surface.contact_of(i, &(grains.position[i] - offset), probe).map(|(n, d)| (n, d - (probe - r)));
+    let centre = grains.position[i] - motion.0;
+    let first = surface.contact_of(i, &centre, probe).map(|(n, d)| (n, d - (probe - r)));
+    if S::CONTACTS == 1 {
+        return [grain_contact::<T, D, ENERGY, EDGE>(wall, first, i, motion, grains, &mut history[0], rule), None];
+    }
+    if history[0].touched() || history[1].touched() {
+        let before = centre - (grains.velocity[i] - motion.1) * rule.dt;
+        surface.follow(&centre, &before, history);
+    }
+    let second = surface.second_contact(&centre, probe).map(|(n, d)| (n, d - (probe - r)));
+    let (h0, h1) = history.split_at_mut(1);
+    [
+        grain_contact::<T, D, ENERGY, EDGE>(wall, first, i, motion, grains, &mut h0[0], rule),
+        grain_contact::<T, D, ENERGY, EDGE>(wall, second, i, motion, grains, &mut h1[0], rule),
+    ]
+}
+
+/// One contact of grain `i` with the wall, `found` by the surface (normal and signed
+/// overlap, looked up with the radius plus `reach` under the edge correction): its normal
+/// and the kernel's output, or `None` (then the contact's history ends). With `EDGE`, a
+/// grain that left the surface during the step (within `reach` of it) gets the release
+/// correction. Only the grains that reach the surface read their velocities (most grains
+/// are far from a wall).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn grain_contact<T: Tangential, D: NormalDamping, const ENERGY: bool, const EDGE: bool>(
+    wall: &Wall,
+    found: Option<(Vec3, f64)>,
+    i: usize,
+    (_, wall_velocity): (Vec3, Vec3),
+    grains: &GrainView<'_>,
+    history: &mut ContactHistory,
+    rule: &StepRule,
+) -> Option<(Vec3, ContactOutput)> {
+    let r = grains.radius[i];
     let touching = matches!(found, Some((_, delta)) if delta > 0.0);
     let touched = history.touched();
     let Some((normal, delta)) = found else {
@@ -253,13 +287,15 @@ impl<'a> GrainView<'a> {
 /// Whether grain `i` is certainly out of the wall's reach (`far`: the cached gaps and the
 /// largest that can have closed); its history with the wall, if any, then ends.
 #[inline(always)]
-fn out_of_reach(far: Option<(&[f64], f64)>, i: usize, history: &mut ContactHistory) -> bool {
+fn out_of_reach(far: Option<(&[f64], f64)>, i: usize, history: &mut [ContactHistory]) -> bool {
     let Some((gap, slack)) = far else {
         return false;
     };
     let out = gap[i] > slack;
-    if out && history.touched() {
-        *history = ContactHistory::default();
+    if out {
+        for h in history.iter_mut().filter(|h| h.touched()) {
+            *h = ContactHistory::default();
+        }
     }
     out
 }
@@ -292,15 +328,15 @@ fn pass<S: Surface, T: Tangential, D: NormalDamping, const EDGE: bool>(
     force
         .par_iter_mut()
         .zip(torque.par_iter_mut().zip(damping.par_iter_mut()))
-        .zip(history.par_iter_mut())
+        .zip(history.par_chunks_mut(S::CONTACTS))
         .enumerate()
         .with_min_len(MIN_LEN)
         .for_each(|(i, ((f, (tq, d)), h))| {
             if out_of_reach(far, i, h) {
                 return;
             }
-            if let Some((normal, out)) = grain_contact::<S, T, D, false, EDGE>(wall, surface, i, motion, &grains, h, rule, reach) {
-                add_to_grain::<T>(&out, &normal, rule, (f, tq, d));
+            for (normal, out) in grain_contacts::<S, T, D, false, EDGE>(wall, surface, i, motion, &grains, h, rule, reach).iter().flatten() {
+                add_to_grain::<T>(out, normal, rule, (&mut *f, &mut *tq, &mut *d));
             }
         });
 }
@@ -323,22 +359,21 @@ fn pass_recorded<S: Surface, T: Tangential, D: NormalDamping, const EDGE: bool>(
     force
         .par_iter_mut()
         .zip(torque.par_iter_mut().zip(damping.par_iter_mut()))
-        .zip(history.par_iter_mut())
+        .zip(history.par_chunks_mut(S::CONTACTS))
         .zip(record.force.par_iter_mut().zip(record.dissipation.par_iter_mut()))
         .enumerate()
         .with_min_len(MIN_LEN)
         .for_each(|(i, (((f, (tq, d)), h), (rec, diss)))| {
+            (*rec, *diss) = ([Vec3::zeros(); 2], 0.0);
             if out_of_reach(far, i, h) {
-                (*rec, *diss) = ([Vec3::zeros(); 2], 0.0);
                 return;
             }
-            (*rec, *diss) = match grain_contact::<S, T, D, true, EDGE>(wall, surface, i, motion, &grains, h, rule, reach) {
-                Some((normal, out)) => {
-                    add_to_grain::<T>(&out, &normal, rule, (f, tq, d));
-                    let fn_part = normal * out.force.dot(&normal);
-                    ([fn_part, out.force - fn_part], out.dissipation)
-                }
-                None => ([Vec3::zeros(); 2], 0.0),
-            };
+            for (normal, out) in grain_contacts::<S, T, D, true, EDGE>(wall, surface, i, motion, &grains, h, rule, reach).iter().flatten() {
+                add_to_grain::<T>(out, normal, rule, (&mut *f, &mut *tq, &mut *d));
+                let fn_part = normal * out.force.dot(normal);
+                rec[0] += fn_part;
+                rec[1] += out.force - fn_part;
+                *diss += out.dissipation;
+            }
         });
 }
