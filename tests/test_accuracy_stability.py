@@ -199,10 +199,10 @@ def test_a_grain_on_the_cone_axis_rests_on_two_hertz_contacts(mu):
                walls=CONE.walls(wall, tangential=mu > 0), domain=((-0.05, -0.05, -0.01), (0.05, 0.05, 0.06)), track_walls=(0,))
     s.run(40000)
     assert float(np.abs(s.velocity).max()) < 1e-12
-    f = s.observe("wall_force", wall=0)
-    total = np.asarray(f["normal"]) + np.asarray(f["tangential"])
+    f = s.observe("wall_force", wall=0)  # the force of the grain on the wall
+    total = -(np.asarray(f["normal"]) + np.asarray(f["tangential"]))
     overlap = R - s.position[0, 2] * math.cos(a)
-    each = float(np.asarray(f["normal"])[2]) / (2 * math.cos(a))
+    each = -float(np.asarray(f["normal"])[2]) / (2 * math.cos(a))
     errors = (total[2] / (MASS * 9.81) - 1, overlap / ((each / (wall.kn * math.sqrt(R))) ** (2 / 3)) - 1, overlap / hertz - 1)
     print(f"\nmu = {mu}: weight error {errors[0]:.1e}, Hertz error {errors[1]:.1e} (frictionless load: {errors[2]:.1e}); "
           f"lateral {np.abs(total[:2]).max():.1e} N")
