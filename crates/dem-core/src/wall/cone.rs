@@ -156,13 +156,15 @@ mod tests {
     #[test]
     fn the_contacts_swap_smoothly_through_the_axis() {
         // Just either side of the axis the near contact of one side is the far contact of
-        // the other: same normal, same overlap.
+        // the other: same normal, and the overlap moved with the centre.
         let cone = Cone::new(Vec3::new(0.1, -0.2, 0.05), 0.3);
         let (a, b) = (Vec3::new(0.1 + 1e-9, -0.2, 0.0511), Vec3::new(0.1 - 1e-9, -0.2, 0.0511));
         let (near_a, far_a) = (cone.contact(&a, 2e-3).unwrap(), cone.opposite(&a, 2e-3).unwrap());
         let (near_b, far_b) = (cone.contact(&b, 2e-3).unwrap(), cone.opposite(&b, 2e-3).unwrap());
         assert!((near_a.0 - far_b.0).norm() < 1e-15 && (far_a.0 - near_b.0).norm() < 1e-15);
-        assert!((near_a.1 - far_b.1).abs() < 1e-18 && (far_a.1 - near_b.1).abs() < 1e-18);
+        // The overlap of each generator changes by sin(slope) times the 2 nm step.
+        let step = 2e-9 * 0.3f64.sin() + 1e-16;
+        assert!((near_a.1 - far_b.1).abs() < step && (far_a.1 - near_b.1).abs() < step);
         let touched = |x: f64| ContactHistory { shear: Vec3::new(x, 0.0, 0.0), normal_force: 1.0, damping: 0.0 };
         let mut h = [touched(1.0), touched(2.0)];
         cone.carry(&b, &a, &mut h);
