@@ -1,10 +1,16 @@
-//! Force + integration steps on a dense periodic box of steel spheres (d = 4 mm,
-//! FCC at volume fraction 0.6 with Gaussian velocities of 0.5 m/s, thesis table A.1
-//! parameters), on 1 and 2 threads. Throughput is particle-steps.
+//! Force + integration steps, throughput in particle-steps, with the default rules and
+//! thesis table A.1 parameters (steel spheres, d = 4 mm), on 1 and 2 threads:
+//! - `dense_box_step`: a periodic box, FCC at volume fraction 0.6 with Gaussian velocities
+//!   of 0.5 m/s (a dense fluid, few lasting contacts); `edge_correction`: the same, on/off;
+//! - `dense_pack`: a jammed periodic pack, FCC with its neighbours at contact and jittered,
+//!   so that about half of them touch (about 6 contacts per grain, printed);
+//! - `vibrated_cylinder`: 2600 grains settled in the thesis' cone-based cylinder (90 mm,
+//!   the cone at 15.8 degrees), then vibrated at 200 Hz, Gamma = 39.8 (the thesis' scene).
 
 use std::f64::consts::PI;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use dem_core::wall::{Cone, Cylinder, LeverArm, Shape, Wall};
 use dem_core::{Convention, ContactParams, Domain, PairTable, RebuildPolicy, System, SystemConfig, Vec3};
 
 const RADIUS: f64 = 0.002;
@@ -22,8 +28,12 @@ fn normal_pair(state: &mut u64) -> f64 {
     (-2.0 * u.ln()).sqrt() * (2.0 * PI * v).cos()
 }
 
-fn dense_box(cells: usize, threads: usize, edge_correction: bool) -> System {
-    let a = (16.0 / 3.0 * PI * RADIUS.powi(3) / 0.6).cbrt();
+const STEEL: ContactParams = ContactParams { kn: 153e6, kt: 190e6, gamma_n: 3.1e4, gamma_t: 9.3e3, mu: 0.5, alpha_n: 0.0, clip_attraction: false };
+/// Table A.1's steel-plexiglass wall.
+const WALL: ContactParams = ContactParams { kn: 61.7e6, kt: 72.5e6, gamma_n: 1.2e7, gamma_t: 1e5, mu: 0.5, alpha_n: 0.0, clip_attraction: false };
+
+/// `cells^3` FCC cells of side `a`, `4 cells^3` sites.
+fn fcc(cells: usize, a: f64) -> Vec<Vec3> {
     let basis = [[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]];
     let mut position = Vec::new();
     for x in 0..cells {
@@ -35,11 +45,12 @@ fn dense_box(cells: usize, threads: usize, edge_correction: bool) -> System {
             }
         }
     }
+    position
+}
+
+/// Steel grains at `position` with `velocity`, in `domain`, with `walls`, default rules.
+fn steel_system(position: Vec<Vec3>, velocity: Vec<Vec3>, domain: Domain, walls: Vec<Wall>, gravity: Vec3, threads: usize, edge_correction: bool) -> System {
     let n = position.len();
-    let mut seed = 0x9E37_79B9_7F4A_7C15u64;
-    let velocity = (0..n).map(|_| Vec3::new(normal_pair(&mut seed), normal_pair(&mut seed), normal_pair(&mut seed)) * 0.5).collect();
-    let steel = ContactParams { kn: 153e6, kt: 190e6, gamma_n: 3.1e4, gamma_t: 9.3e3, mu: 0.5, alpha_n: 0.0, clip_attraction: false };
-    let l = cells as f64 * a;
     System::new(SystemConfig {
         position,
         velocity,
@@ -47,24 +58,77 @@ fn dense_box(cells: usize, threads: usize, edge_correction: bool) -> System {
         radius: vec![RADIUS; n],
         mass: vec![8000.0 * 4.0 / 3.0 * PI * RADIUS.powi(3); n],
         species: vec![0; n],
-        table: PairTable::new(1, vec![steel]).unwrap(),
-        walls: vec![],
+        table: PairTable::new(1, vec![STEEL]).unwrap(),
+        walls,
         drive: dem_core::Drive::Static,
         clumps: vec![],
         lid: None,
         tracking: dem_core::Tracking::default(),
-        gravity: Vec3::zeros(),
-        domain: Domain { lo: Vec3::zeros(), hi: Vec3::new(l, l, l), periodic: [true; 3] },
+        gravity,
+        domain,
         dt: 1.35e-5,
         skin: Some(0.2 * RADIUS),
         threads,
-        max_initial_overlap: 0.02,
+        max_initial_overlap: 0.05,
         rebuild: RebuildPolicy::Auto,
         convention: Convention::Granrust,
         edge_correction,
         start_time: 0.0,
     })
     .unwrap()
+}
+
+fn dense_box(cells: usize, threads: usize, edge_correction: bool) -> System {
+    let a = (16.0 / 3.0 * PI * RADIUS.powi(3) / 0.6).cbrt();
+    let position = fcc(cells, a);
+    let mut seed = 0x9E37_79B9_7F4A_7C15u64;
+    let velocity = (0..position.len()).map(|_| Vec3::new(normal_pair(&mut seed), normal_pair(&mut seed), normal_pair(&mut seed)) * 0.5).collect();
+    let l = cells as f64 * a;
+    let domain = Domain { lo: Vec3::zeros(), hi: Vec3::new(l, l, l), periodic: [true; 3] };
+    steel_system(position, velocity, domain, vec![], Vec3::zeros(), threads, edge_correction)
+}
+
+/// FCC with nearest neighbours at contact (2R apart), each site moved by up to 1 % of R
+/// along each axis: about half the neighbour pairs overlap, by at most a few 1e-2 R.
+fn dense_pack(cells: usize, threads: usize) -> System {
+    let a = 2.0 * RADIUS * 2f64.sqrt();
+    let mut seed = 0x2545_F491_4F6C_DD1Du64;
+    let position = fcc(cells, a).into_iter().map(|x| x + Vec3::new(normal_pair(&mut seed), normal_pair(&mut seed), normal_pair(&mut seed)) * (0.005 * RADIUS)).collect::<Vec<_>>();
+    let l = cells as f64 * a;
+    let domain = Domain { lo: Vec3::zeros(), hi: Vec3::new(l, l, l), periodic: [true; 3] };
+    let n = position.len();
+    steel_system(position, vec![Vec3::zeros(); n], domain, vec![], Vec3::zeros(), threads, true)
+}
+
+/// 2600 grains in the thesis' cone-based cylinder (radius 45 mm, cone height 12.73 mm),
+/// dropped from a loose square lattice and settled for 0.4 s at rest.
+fn settled_cylinder(threads: usize) -> System {
+    let (radius, cone_height) = (0.045, 0.012_732_650_285_163_908);
+    let slope = f64::atan2(cone_height, radius);
+    let spacing = 2.2 * RADIUS;
+    let mut position = Vec::new();
+    let mut layer = 0;
+    while position.len() < 2600 {
+        let z = cone_height + RADIUS + 0.001 + layer as f64 * spacing;
+        let k = (radius / spacing) as i32;
+        for ix in -k..=k {
+            for iy in -k..=k {
+                let (x, y) = (ix as f64 * spacing + 0.3 * RADIUS * (layer % 2) as f64, iy as f64 * spacing);
+                if (x * x + y * y).sqrt() < radius - 1.2 * RADIUS && position.len() < 2600 {
+                    position.push(Vec3::new(x, y, z));
+                }
+            }
+        }
+        layer += 1;
+    }
+    let wall = |shape| Wall { shape, params: WALL, tangential: true, arm: LeverArm::ContactPoint, driven: true };
+    let walls = vec![wall(Shape::Cone(Cone::new(Vec3::zeros(), slope))), wall(Shape::Cylinder(Cylinder { axis: [0.0, 0.0], radius }))];
+    let top = position.iter().map(|x| x.z).fold(0.0, f64::max) + 0.01;
+    let domain = Domain { lo: Vec3::new(-0.05, -0.05, -0.01), hi: Vec3::new(0.05, 0.05, top), periodic: [false; 3] };
+    let n = position.len();
+    let mut system = steel_system(position, vec![Vec3::zeros(); n], domain, walls, Vec3::new(0.0, 0.0, -9.81), threads, true);
+    system.run(30_000).unwrap();
+    system
 }
 
 fn bench_step(c: &mut Criterion) {
@@ -98,5 +162,43 @@ fn bench_edge_correction(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_step, bench_edge_correction);
+/// The jammed pack at about 2900 and 20000 grains (the second core's goal is set on the latter).
+fn bench_dense_pack(c: &mut Criterion) {
+    let mut group = c.benchmark_group("dense_pack");
+    group.sample_size(10);
+    for cells in [9usize, 17] {
+        for threads in [1usize, 2] {
+            let mut system = dense_pack(cells, threads);
+            system.run(200).unwrap();
+            let n = system.len() as u64;
+            eprintln!("dense_pack n{n}: {:.2} contacts per grain", 2.0 * system.contact_count() as f64 / n as f64);
+            group.throughput(Throughput::Elements(n * STEPS));
+            group.bench_with_input(BenchmarkId::new(format!("n{n}"), format!("{threads}threads")), &threads, |b, _| {
+                b.iter(|| system.run(STEPS).unwrap())
+            });
+        }
+    }
+    group.finish();
+}
+
+/// The thesis' scene: the settled cylinder vibrated at 200 Hz, Gamma = 39.8.
+fn bench_vibrated_cylinder(c: &mut Criterion) {
+    let mut group = c.benchmark_group("vibrated_cylinder");
+    group.sample_size(10);
+    let frequency = 200.0;
+    let amplitude = 39.8 * 9.81 / (2.0 * PI * frequency).powi(2);
+    for threads in [1usize, 2] {
+        let mut system = settled_cylinder(threads);
+        let drive = dem_core::Drive::Sine { amplitude, frequency, phase: 0.0, direction: Vec3::z() };
+        system.set_drive(drive, &[true, true]).unwrap();
+        system.run(2000).unwrap();
+        let n = system.len() as u64;
+        eprintln!("vibrated_cylinder: {:.2} contacts per grain", 2.0 * system.contact_count() as f64 / n as f64);
+        group.throughput(Throughput::Elements(n * STEPS * 4));
+        group.bench_function(format!("{threads}threads"), |b| b.iter(|| system.run(4 * STEPS).unwrap()));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_step, bench_edge_correction, bench_dense_pack, bench_vibrated_cylinder);
 criterion_main!(benches);
