@@ -2,15 +2,15 @@
 //! thesis table A.1 parameters (steel spheres, d = 4 mm), on 1 and 2 threads:
 //! - `dense_box_step`: a periodic box, FCC at volume fraction 0.6 with Gaussian velocities
 //!   of 0.5 m/s (a dense fluid, few lasting contacts); `edge_correction`: the same, on/off;
-//! - `dense_pack`: a jammed periodic pack, FCC with its neighbours at contact and jittered,
-//!   so that about half of them touch (about 6 contacts per grain, printed);
+//! - `settled_bed`: grains poured onto a plate at rest in a box periodic in x and y and
+//!   settled (about 5 contacts per grain, printed), 2600 and 20000 grains;
 //! - `vibrated_cylinder`: 2600 grains settled in the thesis' cone-based cylinder (90 mm,
 //!   the cone at 15.8 degrees), then vibrated at 200 Hz, Gamma = 39.8 (the thesis' scene).
 
 use std::f64::consts::PI;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use dem_core::wall::{Cone, Cylinder, LeverArm, Shape, Wall};
+use dem_core::wall::{Cone, Cylinder, LeverArm, Plane, Shape, Wall};
 use dem_core::{Convention, ContactParams, Domain, PairTable, RebuildPolicy, System, SystemConfig, Vec3};
 
 const RADIUS: f64 = 0.002;
@@ -88,16 +88,30 @@ fn dense_box(cells: usize, threads: usize, edge_correction: bool) -> System {
     steel_system(position, velocity, domain, vec![], Vec3::zeros(), threads, edge_correction)
 }
 
-/// FCC with nearest neighbours at contact (2R apart), each site moved by up to 1 % of R
-/// along each axis: about half the neighbour pairs overlap, by at most a few 1e-2 R.
-fn dense_pack(cells: usize, threads: usize) -> System {
-    let a = 2.0 * RADIUS * 2f64.sqrt();
-    let mut seed = 0x2545_F491_4F6C_DD1Du64;
-    let position = fcc(cells, a).into_iter().map(|x| x + Vec3::new(normal_pair(&mut seed), normal_pair(&mut seed), normal_pair(&mut seed)) * (0.005 * RADIUS)).collect::<Vec<_>>();
-    let l = cells as f64 * a;
-    let domain = Domain { lo: Vec3::zeros(), hi: Vec3::new(l, l, l), periodic: [true; 3] };
-    let n = position.len();
-    steel_system(position, vec![Vec3::zeros(); n], domain, vec![], Vec3::zeros(), threads, true)
+/// A settled bed: grains dropped from a loose square lattice (`cells` x `cells` sites a
+/// layer, 2.2 R apart, periodic in x and y) onto a plate at rest, settled for 0.8 s.
+fn settled_bed(cells: usize, n: usize, threads: usize) -> System {
+    let spacing = 2.2 * RADIUS;
+    let side = cells as f64 * spacing;
+    let position: Vec<Vec3> = (0..n)
+        .map(|k| {
+            let (layer, site) = (k / (cells * cells), k % (cells * cells));
+            let shift = 0.3 * RADIUS * (layer % 2) as f64;
+            Vec3::new((site % cells) as f64 * spacing + shift + RADIUS, (site / cells) as f64 * spacing + RADIUS, RADIUS * 1.1 + layer as f64 * spacing)
+        })
+        .collect();
+    let plate = Wall { shape: Shape::Plane(Plane::new(Vec3::zeros(), Vec3::z())), params: WALL, tangential: true, arm: LeverArm::ContactPoint, driven: false };
+    let top = position.iter().map(|x| x.z).fold(0.0, f64::max) + 0.01;
+    let domain = Domain { lo: Vec3::new(0.0, 0.0, -0.01), hi: Vec3::new(side, side, top), periodic: [true, true, false] };
+    let mut bed = settle(steel_system(position, vec![Vec3::zeros(); n], domain, vec![plate], Vec3::new(0.0, 0.0, -9.81), threads, true));
+    bed.run(30_000).unwrap();
+    bed
+}
+
+/// 0.4 s at rest: the dropped grains come to rest in a packing.
+fn settle(mut system: System) -> System {
+    system.run(30_000).unwrap();
+    system
 }
 
 /// 2600 grains in the thesis' cone-based cylinder (radius 45 mm, cone height 12.73 mm),
@@ -126,9 +140,7 @@ fn settled_cylinder(threads: usize) -> System {
     let top = position.iter().map(|x| x.z).fold(0.0, f64::max) + 0.01;
     let domain = Domain { lo: Vec3::new(-0.05, -0.05, -0.01), hi: Vec3::new(0.05, 0.05, top), periodic: [false; 3] };
     let n = position.len();
-    let mut system = steel_system(position, vec![Vec3::zeros(); n], domain, walls, Vec3::new(0.0, 0.0, -9.81), threads, true);
-    system.run(30_000).unwrap();
-    system
+    settle(steel_system(position, vec![Vec3::zeros(); n], domain, walls, Vec3::new(0.0, 0.0, -9.81), threads, true))
 }
 
 fn bench_step(c: &mut Criterion) {
@@ -162,17 +174,15 @@ fn bench_edge_correction(c: &mut Criterion) {
     group.finish();
 }
 
-/// The jammed pack at about 2900 and 20000 grains (the second core's goal is set on the latter).
-fn bench_dense_pack(c: &mut Criterion) {
-    let mut group = c.benchmark_group("dense_pack");
+/// The settled bed at 2600 and 20000 grains (the second core's goal is set on the latter).
+fn bench_settled_bed(c: &mut Criterion) {
+    let mut group = c.benchmark_group("settled_bed");
     group.sample_size(10);
-    for cells in [9usize, 17] {
+    for (cells, n) in [(13usize, 2600usize), (26, 20_000)] {
         for threads in [1usize, 2] {
-            let mut system = dense_pack(cells, threads);
-            system.run(200).unwrap();
-            let n = system.len() as u64;
-            eprintln!("dense_pack n{n}: {:.2} contacts per grain", 2.0 * system.contact_count() as f64 / n as f64);
-            group.throughput(Throughput::Elements(n * STEPS));
+            let mut system = settled_bed(cells, n, threads);
+            eprintln!("settled_bed n{n}: {:.2} contacts per grain", 2.0 * system.contact_count() as f64 / n as f64);
+            group.throughput(Throughput::Elements(n as u64 * STEPS));
             group.bench_with_input(BenchmarkId::new(format!("n{n}"), format!("{threads}threads")), &threads, |b, _| {
                 b.iter(|| system.run(STEPS).unwrap())
             });
@@ -200,5 +210,5 @@ fn bench_vibrated_cylinder(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_step, bench_edge_correction, bench_dense_pack, bench_vibrated_cylinder);
+criterion_group!(benches, bench_step, bench_edge_correction, bench_settled_bed, bench_vibrated_cylinder);
 criterion_main!(benches);
