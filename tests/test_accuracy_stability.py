@@ -305,13 +305,14 @@ def test_cone_contacts_survive_a_checkpoint():
     s = grain_in_cone((2e-6, 1e-6))
     s.run(3000)
     state = s.snapshot()
-    assert len(state["wall_shear"][0]) == 2 and np.abs(state["wall_shear"][0]).max() > 0
+    arrays = state.to_arrays()
+    assert len(arrays["wall_shear"][0]) == 2 and np.abs(arrays["wall_shear"][0]).max() > 0
     s.run(2000)
     again = grain_in_cone((2e-6, 1e-6))
     again.restore(state)
     again.run(2000)
     assert np.array_equal(s.position, again.position) and np.array_equal(s.omega, again.omega)
-    old = dict(state, **{k: [state[k][0][:1], *state[k][1:]] for k in ("wall_shear", "wall_normal_force", "wall_normal_damping")})
-    again.restore(old)
+    old = dict(arrays, **{k: [arrays[k][0][:1], *arrays[k][1:]] for k in ("wall_shear", "wall_normal_force", "wall_normal_damping")})
+    again.restore(type(state).from_arrays(old))
     again.run(10)
     assert np.all(np.isfinite(again.position))

@@ -58,10 +58,12 @@ def test_frictional_cylinder_walls_screen_the_bottom(thesis_pour, tangential):
     """Janssen screening needs friction mobilised by the grains sliding down along the wall.
     In this short, wide column (about 20 mm above the funnel's rim in a 90 mm cylinder) a
     218 g lid mobilises it only marginally: the wall's share is a few 1e-3 of the weight, of
-    either sign, set by the lid's last rebound after it was put down (measured). A lid
-    loaded to twice that mass (436 g) compacts the column enough to load the wall clearly."""
+    either sign, set by the lid's last rebound after it was put down (measured). A lid of
+    four times that mass (872 g) compacts the column enough to load the wall clearly:
+    0.93 % of the weight measured (twice the mass gave 0.7 % with the single-contact apex,
+    0.17 % since the apex has its two contacts; eight times, 1.1 %)."""
     p, v, w, _, _ = thesis_pour
-    lid_mass = 2 * LID_MASS
+    lid_mass = 4 * LID_MASS
     scene = vibrated_cylinder(2600, drive="static", lid=lid_mass, seed=11, tangential_walls=tangential,
                               params=TABLE_A1, positions=p, velocities=v, omegas=w,
                               track=["wall_force"], track_walls=[1])
