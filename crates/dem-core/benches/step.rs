@@ -15,6 +15,8 @@ use dem_core::{Convention, ContactParams, Domain, PairTable, RebuildPolicy, Syst
 
 const RADIUS: f64 = 0.002;
 const STEPS: u64 = 50;
+/// Table A.1's time step, s.
+const DT: f64 = 1.35e-5;
 
 /// Tiny deterministic generator (xorshift) for the benchmark's velocities.
 fn normal_pair(state: &mut u64) -> f64 {
@@ -66,7 +68,7 @@ fn steel_system(position: Vec<Vec3>, velocity: Vec<Vec3>, domain: Domain, walls:
         tracking: dem_core::Tracking::default(),
         gravity,
         domain,
-        dt: 1.35e-5,
+        dt: DT,
         skin: Some(0.2 * RADIUS),
         threads,
         max_initial_overlap: 0.05,
@@ -103,14 +105,12 @@ fn settled_bed(cells: usize, n: usize, threads: usize) -> System {
     let plate = Wall { shape: Shape::Plane(Plane::new(Vec3::zeros(), Vec3::z())), params: WALL, tangential: true, arm: LeverArm::ContactPoint, driven: false };
     let top = position.iter().map(|x| x.z).fold(0.0, f64::max) + 0.01;
     let domain = Domain { lo: Vec3::new(0.0, 0.0, -0.01), hi: Vec3::new(side, side, top), periodic: [true, true, false] };
-    let mut bed = settle(steel_system(position, vec![Vec3::zeros(); n], domain, vec![plate], Vec3::new(0.0, 0.0, -9.81), threads, true));
-    bed.run(30_000).unwrap();
-    bed
+    settle(steel_system(position, vec![Vec3::zeros(); n], domain, vec![plate], Vec3::new(0.0, 0.0, -9.81), threads, true), 0.8)
 }
 
-/// 0.4 s at rest: the dropped grains come to rest in a packing.
-fn settle(mut system: System) -> System {
-    system.run(30_000).unwrap();
+/// `seconds` at rest: the dropped grains come to rest in a packing.
+fn settle(mut system: System, seconds: f64) -> System {
+    system.run((seconds / DT).round() as u64).unwrap();
     system
 }
 
@@ -140,7 +140,7 @@ fn settled_cylinder(threads: usize) -> System {
     let top = position.iter().map(|x| x.z).fold(0.0, f64::max) + 0.01;
     let domain = Domain { lo: Vec3::new(-0.05, -0.05, -0.01), hi: Vec3::new(0.05, 0.05, top), periodic: [false; 3] };
     let n = position.len();
-    settle(steel_system(position, vec![Vec3::zeros(); n], domain, walls, Vec3::new(0.0, 0.0, -9.81), threads, true))
+    settle(steel_system(position, vec![Vec3::zeros(); n], domain, walls, Vec3::new(0.0, 0.0, -9.81), threads, true), 0.4)
 }
 
 fn bench_step(c: &mut Criterion) {

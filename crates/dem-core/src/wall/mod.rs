@@ -89,7 +89,7 @@ impl Shape {
         let per = self.contacts_per_grain();
         match saved.len() {
             len if len == n * per => Some(saved.to_vec()),
-            len if len == n => Some(saved.iter().flat_map(|h| std::iter::once(*h).chain(std::iter::repeat(ContactHistory::default()).take(per - 1))).collect()),
+            len if len == n => Some(saved.iter().flat_map(|h| std::iter::once(*h).chain(std::iter::repeat_n(ContactHistory::default(), per - 1))).collect()),
             _ => None,
         }
     }
