@@ -155,45 +155,53 @@ def grain_in_cone(offset: tuple[float, float]) -> System:
 
 @pytest.mark.parametrize("offset", [(0.0, 0.0), (1.5e-4, 0.0), (0.0, -2e-6)])
 def test_a_grain_on_and_near_the_cone_apex_settles(offset):
-    """Near the apex the sphere reaches both generators of its meridian plane; each is a
-    contact with its own history, so the lateral force goes continuously through zero on
-    the axis and the wall's damping settles the grain. With one contact at the closest
+    """Near the apex the sphere reaches both generators of its meridian plane (and the two
+    a quarter turn from it); each is a contact with its own history, so the lateral force
+    goes continuously through zero on the axis and the wall's damping settles the grain.
+    With one contact at the closest
     point the lateral force flipped as the centre crossed the axis and a grain released
     0.15 mm off it kept a 3e-4 m/s jitter for ever."""
     s = grain_in_cone(offset)
-    s.run(int(round(1.5 / s.resolved_dt)))
+    s.run(int(round(2.0 / s.resolved_dt)))
     speed = float(np.abs(s.velocity).max())
     spin = float(np.abs(s.omega).max())
     before = s.position.copy()
     s.run(int(round(0.05 / s.resolved_dt)))
     moved = float(np.abs(s.position - before).max())
-    print(f"\noffset {offset}: |v| {speed:.1e} m/s, |w| {spin:.1e} rad/s after 1.5 s; moved {moved:.1e} m in 50 ms; "
+    print(f"\noffset {offset}: |v| {speed:.1e} m/s, |w| {spin:.1e} rad/s after 2 s; moved {moved:.1e} m in 50 ms; "
           f"rest at rho = {math.hypot(*s.position[0, :2]):.2e} m")
     assert speed < 1e-11
     assert spin < 1e-8
     assert moved < 1e-12
 
 
-def test_a_grain_closing_in_on_the_apex_off_the_coordinate_planes_stays_near_rest():
-    """Not solved: released off the meridian planes of x and y, the grain ends in a bounce
-    and spin of about 1e-6 m/s about the axis (round-off turns its meridian plane; see
-    ``wall::cone``), a hundred times below the single contact's jitter, and bounded."""
+def test_a_grain_closing_in_on_the_apex_off_the_coordinate_planes_comes_to_rest():
+    """Released off the meridian planes of x and y, round-off turns the grain's meridian
+    plane as it closes in. With the near and opposite contacts alone it was left orbiting
+    the axis, an orbit the whirling shear springs fed (1e-6 m/s after 2 s, 5e-3 m/s after
+    100 s); the side generators damp it, and the grain comes to rest to round-off."""
     s = grain_in_cone((-0.9e-4, 1.2e-4))
-    s.run(int(round(2.0 / s.resolved_dt)))
-    speed = float(np.abs(s.velocity).max())
-    print(f"\n|v| {speed:.1e} m/s after 2 s, rho = {math.hypot(*s.position[0, :2]):.1e} m")
-    assert speed < 2e-5
+    speeds = []
+    for _ in range(6):
+        s.run(int(round(5.0 / s.resolved_dt)))
+        speeds.append(float(np.abs(s.velocity).max()))
+    print(f"\n|v| every 5 s: {', '.join(f'{v:.1e}' for v in speeds)} m/s; rho = {math.hypot(*s.position[0, :2]):.1e} m")
+    assert speeds[-1] < 1e-11 and float(np.abs(s.omega).max()) < 1e-8
+    assert all(later < earlier for earlier, later in zip(speeds, speeds[2:]))
 
 
 @pytest.mark.parametrize("mu", [0.0, 0.5])
-def test_a_grain_on_the_cone_axis_rests_on_two_hertz_contacts(mu):
-    """On the axis the sphere touches the cone's two generators of its meridian plane at
-    the same overlap. At rest the wall's force carries the weight (vertical sum m g to
-    1e-9, no lateral force) and the normal load of each contact, ``N = F_normal,z / (2
-    cos slope)``, is the Hertz load of its overlap ``R - z cos slope`` to 1e-9."""
+def test_a_grain_on_the_cone_axis_rests_on_its_hertz_contacts(mu):
+    """On the axis the sphere touches the cone's four generators (of its meridian plane and
+    of the plane a quarter turn from it) at the same overlap; a frictionless cone takes the
+    two of the meridian plane only. At rest the wall's force carries the weight (vertical
+    sum m g to 1e-9, no lateral force) and the normal load of each of the ``k`` contacts,
+    ``N = F_normal,z / (k cos slope)``, is the Hertz load of its overlap ``R - z cos slope``
+    to 1e-9."""
     wall = dataclasses.replace(TABLE_A1.wall, mu=mu) if mu == 0.0 else TABLE_A1.wall
     a = CONE.slope
-    load = MASS * 9.81 / (2 * math.cos(a))
+    k = 4 if mu > 0 else 2
+    load = MASS * 9.81 / (k * math.cos(a))
     hertz = (load / (wall.kn * math.sqrt(R))) ** (2 / 3)
     s = System(np.array([[0.0, 0.0, (R - 0.7 * hertz) / math.cos(a)]]), R, contacts=TABLE_A1.grain,
                walls=CONE.walls(wall, tangential=mu > 0), domain=((-0.05, -0.05, -0.01), (0.05, 0.05, 0.06)), track_walls=(0,))
@@ -202,7 +210,7 @@ def test_a_grain_on_the_cone_axis_rests_on_two_hertz_contacts(mu):
     f = s.observe("wall_force", wall=0)  # the force of the grain on the wall
     total = -(np.asarray(f["normal"]) + np.asarray(f["tangential"]))
     overlap = R - s.position[0, 2] * math.cos(a)
-    each = -float(np.asarray(f["normal"])[2]) / (2 * math.cos(a))
+    each = -float(np.asarray(f["normal"])[2]) / (k * math.cos(a))
     errors = (total[2] / (MASS * 9.81) - 1, overlap / ((each / (wall.kn * math.sqrt(R))) ** (2 / 3)) - 1, overlap / hertz - 1)
     print(f"\nmu = {mu}: weight error {errors[0]:.1e}, Hertz error {errors[1]:.1e} (frictionless load: {errors[2]:.1e}); "
           f"lateral {np.abs(total[:2]).max():.1e} N")
@@ -298,21 +306,22 @@ def test_near_jammed_pack_at_phi_064():
 
 
 def test_cone_contacts_survive_a_checkpoint():
-    """The cone keeps two contact histories per grain (near and opposite generator): a
-    run restored from a snapshot taken while a grain touches both continues bitwise, and
-    a checkpoint with one history per grain (written before the second contact existed)
-    is still accepted, its opposite contacts starting afresh."""
+    """The cone keeps four contact histories per grain (near, opposite and side
+    generators): a run restored from a snapshot taken while a grain touches them continues
+    bitwise, and checkpoints with one or two histories per grain (written before the
+    further contacts existed) are still accepted, the missing contacts starting afresh."""
     s = grain_in_cone((2e-6, 1e-6))
     s.run(3000)
     state = s.snapshot()
     arrays = state.to_arrays()
-    assert len(arrays["wall_shear"][0]) == 2 and np.abs(arrays["wall_shear"][0]).max() > 0
+    assert len(arrays["wall_shear"][0]) == 4 and np.abs(arrays["wall_shear"][0]).max() > 0
     s.run(2000)
     again = grain_in_cone((2e-6, 1e-6))
     again.restore(state)
     again.run(2000)
     assert np.array_equal(s.position, again.position) and np.array_equal(s.omega, again.omega)
-    old = dict(arrays, **{k: [arrays[k][0][:1], *arrays[k][1:]] for k in ("wall_shear", "wall_normal_force", "wall_normal_damping")})
-    again.restore(type(state).from_arrays(old))
-    again.run(10)
-    assert np.all(np.isfinite(again.position))
+    for per in (1, 2):
+        old = dict(arrays, **{k: [arrays[k][0][:per], *arrays[k][1:]] for k in ("wall_shear", "wall_normal_force", "wall_normal_damping")})
+        again.restore(type(state).from_arrays(old))
+        again.run(10)
+        assert np.all(np.isfinite(again.position))

@@ -36,9 +36,7 @@ fn grain_in_funnel(offset: [f64; 2]) -> System {
 }
 
 /// Released in a meridian plane of a coordinate axis the grain stays in it and settles to
-/// round-off; released elsewhere, round-off turns the meridian plane as it closes in and it
-/// ends in a small bounce and spin about the axis (a few 1e-6 m/s, see docs/accuracy.md),
-/// still a hundred times below the single contact's jitter.
+/// round-off within 2 s.
 #[test]
 fn a_grain_at_the_apex_comes_to_rest() {
     for offset in [[0.0, 0.0], [1.5e-4, 0.0], [0.0, -2e-6]] {
@@ -52,9 +50,27 @@ fn a_grain_at_the_apex_comes_to_rest() {
                  x.x.hypot(x.y));
         assert!(v < 1e-11 && w < 1e-8 && moved < 1e-12, "offset {offset:?}: not at rest");
     }
-    let mut s = grain_in_funnel([-0.9e-4, 1.2e-4]);
-    s.run((2.0 / DT) as u64).unwrap();
-    let (v, w) = (s.particles().velocity[0].norm(), s.particles().omega[0].norm());
-    println!("offset [-0.9e-4, 1.2e-4]: |v| {v:.1e} m/s, |w| {w:.1e} rad/s after 2 s");
-    assert!(v < 2e-5, "the residual bounce grew: {v:.1e} m/s");
+}
+
+/// Released off the coordinate meridian planes, round-off turns the grain's meridian plane
+/// as it closes in on the axis, and the pair of meridian contacts alone left it orbiting the
+/// axis (a rolling mode neither contact damps, since both follow the grain round), an orbit
+/// that the whirling shear springs fed until it reached 5e-3 m/s after 100 s. The side
+/// generators see that orbit as an approach velocity and damp it: the grain settles to
+/// round-off, and its kinetic energy never grows back.
+#[test]
+fn a_grain_released_off_the_coordinate_planes_comes_to_rest() {
+    for offset in [[-0.9e-4, 1.2e-4], [1e-4, 1e-4], [3e-6, -1e-6]] {
+        let mut s = grain_in_funnel(offset);
+        let mut speeds = Vec::new();
+        for _ in 0..6 {
+            s.run((5.0 / DT) as u64).unwrap();
+            speeds.push(s.particles().velocity[0].norm());
+        }
+        let w = s.particles().omega[0].norm();
+        let shown: Vec<String> = speeds.iter().map(|v| format!("{v:.1e}")).collect();
+        println!("offset {offset:?}: |v| every 5 s {shown:?} m/s, |w| {w:.1e} rad/s after 30 s");
+        assert!(speeds[5] < 1e-11 && w < 1e-8, "offset {offset:?}: not at rest after 30 s");
+        assert!(speeds.windows(3).all(|s| s[2] < s[0]), "offset {offset:?}: the motion grew back: {shown:?}");
+    }
 }

@@ -57,7 +57,7 @@ impl System {
             let offset = self.wall_motion(w).0;
             let per = wall.shape.contacts_per_grain();
             for i in 0..p.len() {
-                let found = wall.shape.contacts(&(p.position[i] - offset), p.radius[i]);
+                let found = wall.shape.contacts(&(p.position[i] - offset), p.radius[i], wall.has_friction());
                 for (k, (_, delta)) in found.iter().enumerate().filter_map(|(k, c)| c.map(|c| (k, c))) {
                     let s = if wall.has_friction() { history[i * per + k].shear } else { Vec3::zeros() };
                     let (n, t) = elastic_energy(&wall.params, p.radius[i], delta, &s);

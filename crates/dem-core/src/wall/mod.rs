@@ -61,11 +61,19 @@ impl Shape {
     }
 
     /// Every contact of a sphere with the shape, in the order of its histories (the
-    /// cone's second contact is its opposite generator near the axis).
-    pub fn contacts(&self, centre: &Vec3, radius: f64) -> [Option<(Vec3, f64)>; 2] {
+    /// cone's further contacts are its opposite and side generators near the axis; without
+    /// `friction`, the opposite one only, as the wall pass takes them).
+    pub fn contacts(&self, centre: &Vec3, radius: f64, friction: bool) -> [Option<(Vec3, f64)>; MAX_CONTACTS] {
         match self {
-            Shape::Cone(s) => [s.contact(centre, radius), s.opposite(centre, radius)],
-            _ => [self.contact(centre, radius), None],
+            Shape::Cone(s) => {
+                let count = if friction { Cone::CONTACTS } else { Cone::FRICTIONLESS_CONTACTS };
+                std::array::from_fn(|k| match k {
+                    0 => s.contact(centre, radius),
+                    k if k < count => s.further_contact(k, centre, radius),
+                    _ => None,
+                })
+            }
+            _ => [self.contact(centre, radius), None, None, None],
         }
     }
 
@@ -83,15 +91,14 @@ impl Shape {
         vec![ContactHistory::default(); n * self.contacts_per_grain()]
     }
 
-    /// Histories of `n` grains from a checkpoint, which may predate the cone's second
-    /// contact (one entry per grain): the missing entries start untouched.
+    /// Histories of `n` grains from a checkpoint, which may predate the cone's further
+    /// contacts (one entry per grain, or two: near and opposite): the missing entries start
+    /// untouched.
     pub fn histories_from(&self, saved: &[ContactHistory], n: usize) -> Option<Vec<ContactHistory>> {
         let per = self.contacts_per_grain();
-        match saved.len() {
-            len if len == n * per => Some(saved.to_vec()),
-            len if len == n => Some(saved.iter().flat_map(|h| std::iter::once(*h).chain(std::iter::repeat_n(ContactHistory::default(), per - 1))).collect()),
-            _ => None,
-        }
+        let old = [per, 1, 2].into_iter().find(|&k| k <= per && n * k == saved.len())?;
+        let fresh = std::iter::repeat_n(ContactHistory::default(), per - old);
+        Some(saved.chunks(old).flat_map(|h| h.iter().copied().chain(fresh.clone())).collect())
     }
 }
 
@@ -103,11 +110,19 @@ pub fn permute_histories(history: &mut Vec<ContactHistory>, order: &[usize]) {
     *history = if per == 1 { order.iter().map(|&k| old[k]).collect() } else { order.iter().flat_map(|&k| old[k * per..(k + 1) * per].iter().copied()).collect() };
 }
 
+/// The most contacts a grain can have with one wall (the cone's, near its apex).
+pub const MAX_CONTACTS: usize = 4;
+
 /// Closest-point contact of a sphere with a surface in the surface's rest frame.
 pub trait Surface: Sync {
-    /// How many contacts a grain can have with the surface: one, or two for the cone (its
-    /// near and opposite generators, module `cone`).
+    /// How many contacts a grain can have with the surface: one, or four for the cone
+    /// (near, opposite and side generators, module `cone`); at most `MAX_CONTACTS`.
     const CONTACTS: usize = 1;
+
+    /// How many of them a frictionless wall takes (the first ones): a wall of revolution
+    /// without friction must push along normals in planes through its axis, which the
+    /// cone's side contacts do not.
+    const FRICTIONLESS_CONTACTS: usize = Self::CONTACTS;
 
     /// Unit normal (from the surface towards the centre) and overlap, if touching.
     fn contact(&self, centre: &Vec3, radius: f64) -> Option<(Vec3, f64)>;
@@ -119,14 +134,14 @@ pub trait Surface: Sync {
         self.contact(centre, radius)
     }
 
-    /// The second contact, where `CONTACTS` is 2.
+    /// Contact `k` (1 to `CONTACTS - 1`), where `CONTACTS` is more than one.
     #[inline(always)]
-    fn second_contact(&self, _centre: &Vec3, _radius: f64) -> Option<(Vec3, f64)> {
+    fn further_contact(&self, _k: usize, _centre: &Vec3, _radius: f64) -> Option<(Vec3, f64)> {
         None
     }
 
-    /// Carry the histories of the two contacts from where the centre was at `before`
-    /// (where `CONTACTS` is 2: the cone's).
+    /// Carry the histories of the contacts from where the centre was at `before` (where
+    /// `CONTACTS` is more than one: the cone's).
     #[inline(always)]
     fn follow(&self, _centre: &Vec3, _before: &Vec3, _history: &mut [ContactHistory]) {}
 }

@@ -163,9 +163,10 @@ pub fn wall_forces(
 }
 
 /// The contacts of grain `i` with the wall (`history` holds one entry per contact the
-/// surface can make): each one's normal and the kernel's output, or `None`. A surface with
-/// two contacts (the cone) first carries their histories from where the centre was at the
-/// last step, `x - v dt` (the drift moved it with the half-step velocity the pass sees).
+/// surface can make): each one's normal and the kernel's output go to `add`. A surface
+/// with several contacts (the cone) first carries their histories from where the centre
+/// was at the last step, `x - v dt` (the drift moved it with the half-step velocity the
+/// pass sees).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn grain_contacts<S: Surface, T: Tangential, D: NormalDamping, const ENERGY: bool, const EDGE: bool>(
@@ -177,26 +178,35 @@ fn grain_contacts<S: Surface, T: Tangential, D: NormalDamping, const ENERGY: boo
     history: &mut [ContactHistory],
     rule: &StepRule,
     reach: f64,
-) -> [Option<(Vec3, ContactOutput)>; 2] {
+    mut add: impl FnMut(&Vec3, &ContactOutput),
+) {
     let r = grains.radius[i];
     // Every surface's overlap is linear in the radius: asking with `r + reach` finds the
     // grains up to `reach` away, with the same normal.
     let probe = if EDGE { r + reach } else { r };
     let centre = grains.position[i] - motion.0;
-    let first = surface.contact_of(i, &centre, probe).map(|(n, d)| (n, d - (probe - r)));
-    if S::CONTACTS == 1 {
-        return [grain_contact::<T, D, ENERGY, EDGE>(wall, first, i, motion, grains, &mut history[0], rule), None];
-    }
-    if history[0].touched() || history[1].touched() {
+    let at_radius = |(n, d): (Vec3, f64)| (n, d - (probe - r));
+    let first = surface.contact_of(i, &centre, probe).map(at_radius);
+    if S::CONTACTS > 1 && history.iter().any(ContactHistory::touched) {
         let before = centre - (grains.velocity[i] - motion.1) * rule.dt;
         surface.follow(&centre, &before, history);
     }
-    let second = surface.second_contact(&centre, probe).map(|(n, d)| (n, d - (probe - r)));
-    let (h0, h1) = history.split_at_mut(1);
-    [
-        grain_contact::<T, D, ENERGY, EDGE>(wall, first, i, motion, grains, &mut h0[0], rule),
-        grain_contact::<T, D, ENERGY, EDGE>(wall, second, i, motion, grains, &mut h1[0], rule),
-    ]
+    let near = first.is_some();
+    if let Some((n, out)) = grain_contact::<T, D, ENERGY, EDGE>(wall, first, i, motion, grains, &mut history[0], rule) {
+        add(&n, &out);
+    }
+    // The first contact is the closest point: where it is out of reach so are the others,
+    // and only their histories, if any, have to end.
+    let count = if T::ACTIVE { S::CONTACTS } else { S::FRICTIONLESS_CONTACTS };
+    if count == 1 || (!near && !history[1..count].iter().any(ContactHistory::touched)) {
+        return;
+    }
+    for (k, h) in history.iter_mut().enumerate().take(count).skip(1) {
+        let found = surface.further_contact(k, &centre, probe).map(at_radius);
+        if let Some((n, out)) = grain_contact::<T, D, ENERGY, EDGE>(wall, found, i, motion, grains, h, rule) {
+            add(&n, &out);
+        }
+    }
 }
 
 /// One contact of grain `i` with the wall, `found` by the surface (normal and signed
@@ -312,9 +322,9 @@ fn pass<S: Surface, T: Tangential, D: NormalDamping, const EDGE: bool>(
             if out_of_reach(far, i, h) {
                 return;
             }
-            for (normal, out) in grain_contacts::<S, T, D, false, EDGE>(wall, surface, i, motion, &grains, h, rule, reach).iter().flatten() {
+            grain_contacts::<S, T, D, false, EDGE>(wall, surface, i, motion, &grains, h, rule, reach, |normal, out| {
                 add_to_grain::<T>(out, normal, rule, (&mut *f, &mut *tq, &mut *d));
-            }
+            });
         });
 }
 
@@ -345,12 +355,12 @@ fn pass_recorded<S: Surface, T: Tangential, D: NormalDamping, const EDGE: bool>(
             if out_of_reach(far, i, h) {
                 return;
             }
-            for (normal, out) in grain_contacts::<S, T, D, true, EDGE>(wall, surface, i, motion, &grains, h, rule, reach).iter().flatten() {
+            grain_contacts::<S, T, D, true, EDGE>(wall, surface, i, motion, &grains, h, rule, reach, |normal, out| {
                 add_to_grain::<T>(out, normal, rule, (&mut *f, &mut *tq, &mut *d));
                 let fn_part = normal * out.force.dot(normal);
                 rec[0] += fn_part;
                 rec[1] += out.force - fn_part;
                 *diss += out.dissipation;
-            }
+            });
         });
 }
