@@ -74,5 +74,32 @@ def test_table3_1_fits_the_two_ou_model_to_omega_c(tmp_path):
     assert "39.8 Coll. Var. Sim." in (out / "table3_1_tiny.md").read_text()
 
 
+def test_fig5_2_the_drive_sets_the_velocity_variance(tmp_path):
+    """Fig. 5.2b: sigma^2(V_x^CM) of the random layers is set by the drive: at Gamma = 15
+    it is far above its value at Gamma = 0.7 (the layer barely leaves the plate there), in
+    each of the two packings (replicas) and beyond their spread."""
+    res, _ = _run("fig5_2", tmp_path)
+    table = res["table"]
+    assert (table["status"] == "complete").all() and len(table) == 4
+    weak, strong = (table[table["drive.gamma"] == g]["sigma2"].to_numpy(float) for g in (0.7, 15.0))
+    assert weak.size == strong.size == 2
+    assert strong.min() > 10 * weak.max()
+    assert res["cost"]["full_core_hours"] > 0
+
+
+def test_fig3_2a_pipeline_gives_c_and_the_vane_variance(tmp_path):
+    """Fig. 3.2a / 2.5: the pipeline (vane and collective angles, eq. 3.3's C, the vane's
+    angular velocity) gives a correlation coefficient in [-1, 1] and a positive, finite
+    variance of omega at both N; a 0.3 s run shows nothing about the crossover (the small
+    budget's C scatters by order 1 between realisations, docs/reproduction.md)."""
+    res, _ = _run("fig3_2a", tmp_path)
+    table = res["table"]
+    assert (table["status"] == "complete").all()
+    assert sorted(table["grains.count"]) == [300, 600]
+    assert all(-1.0 <= c <= 1.0 for c in res["c"].values())
+    assert all(math.isfinite(v) and v > 0 for v in table["omega_var"])
+    assert res["cost"]["full_grains"] == 2600
+
+
 if __name__ == "__main__":
     sys.exit(pytest.main([__file__, "-v"]))
