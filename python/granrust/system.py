@@ -126,9 +126,11 @@ class CylinderWall(_Wall):
 class ConeWall(_Wall):
     """A funnel with its apex down at ``apex``: the surface ``z = z_apex + rho tan(slope)``
     (``slope`` in rad above the horizontal); grains live above it. A grain touches the near
-    generator of its meridian plane and, close to the axis, the opposite one too: two
-    contacts with their own histories, so the lateral force goes continuously through zero
-    on the axis, where a grain rests on both (finite at the apex)."""
+    generator of its meridian plane and, within a few micrometres of the axis, the opposite
+    one and (with friction) the two side generators a quarter turn away: up to four
+    contacts with their own histories round the ring it touches there, so the lateral force
+    goes continuously through zero on the axis and a grain cannot roll round the axis
+    undamped (module ``wall::cone`` of the kernel; docs/accuracy.md)."""
 
     apex: tuple[float, float, float]
     slope: float

@@ -80,6 +80,11 @@ impl Cone {
     #[inline(always)]
     pub fn opposite(&self, centre: &Vec3, r: f64) -> Option<(Vec3, f64)> {
         let d = centre - self.apex;
+        // Its distance is at least `d.z cos`: most grains on the funnel are out of reach
+        // before the square root.
+        if d.z * self.cos >= r {
+            return None;
+        }
         let (ex, ey, rho) = Self::meridian(&d);
         let dist = d.z * self.cos + rho * self.sin;
         if dist >= r {
@@ -116,12 +121,12 @@ impl Cone {
     #[inline(always)]
     pub fn side(&self, centre: &Vec3, r: f64, side: f64) -> Option<(Vec3, f64)> {
         let d = centre - self.apex;
-        let (ex, ey, rho) = Self::meridian(&d);
         let along = d.z * self.sin;
-        let dist2 = rho * rho + d.z * d.z * self.cos * self.cos;
+        let dist2 = d.x * d.x + d.y * d.y + d.z * d.z * self.cos * self.cos;
         if dist2 >= r * r || along <= 0.0 || dist2 == 0.0 {
             return None;
         }
+        let (ex, ey, _) = Self::meridian(&d);
         let dist = dist2.sqrt();
         // Generator direction: cos(slope) times the horizontal unit vector a quarter turn
         // from e, plus sin(slope) up; the foot is `along` from the apex on it.
@@ -146,6 +151,12 @@ impl Surface for Cone {
             return None;
         }
         Some((Vec3::new(-self.sin * ex, -self.sin * ey, self.cos), r - dist))
+    }
+
+    /// The opposite and side generators are at least `d.z cos` from the centre.
+    #[inline(always)]
+    fn further_in_reach(&self, centre: &Vec3, r: f64) -> bool {
+        (centre.z - self.apex.z) * self.cos < r
     }
 
     #[inline(always)]

@@ -140,6 +140,13 @@ pub trait Surface: Sync {
         None
     }
 
+    /// Whether a sphere at `centre` can reach any contact after the first (a necessary
+    /// condition, cheap to test; the cone's are all within a few micrometres of its axis).
+    #[inline(always)]
+    fn further_in_reach(&self, _centre: &Vec3, _radius: f64) -> bool {
+        true
+    }
+
     /// Carry the histories of the contacts from where the centre was at `before` (where
     /// `CONTACTS` is more than one: the cone's).
     #[inline(always)]

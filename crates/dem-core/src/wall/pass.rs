@@ -191,14 +191,12 @@ fn grain_contacts<S: Surface, T: Tangential, D: NormalDamping, const ENERGY: boo
         let before = centre - (grains.velocity[i] - motion.1) * rule.dt;
         surface.follow(&centre, &before, history);
     }
-    let near = first.is_some();
     if let Some((n, out)) = grain_contact::<T, D, ENERGY, EDGE>(wall, first, i, motion, grains, &mut history[0], rule) {
         add(&n, &out);
     }
-    // The first contact is the closest point: where it is out of reach so are the others,
-    // and only their histories, if any, have to end.
+    // Where the further contacts are out of reach only their histories, if any, have to end.
     let count = if T::ACTIVE { S::CONTACTS } else { S::FRICTIONLESS_CONTACTS };
-    if count == 1 || (!near && !history[1..count].iter().any(ContactHistory::touched)) {
+    if count == 1 || (!surface.further_in_reach(&centre, probe) && !history[1..count].iter().any(ContactHistory::touched)) {
         return;
     }
     for (k, h) in history.iter_mut().enumerate().take(count).skip(1) {
