@@ -151,14 +151,20 @@ fn bench_step(c: &mut Criterion) {
             let mut system = dense_box(cells, threads, true);
             // Steady state: let the lattice melt into a dense fluid first.
             system.run(500).unwrap();
-            let n = system.len() as u64;
-            group.throughput(Throughput::Elements(n * STEPS));
-            group.bench_with_input(BenchmarkId::new(format!("n{n}"), format!("{threads}threads")), &threads, |b, _| {
-                b.iter(|| system.run(STEPS).unwrap())
-            });
+            bench_steps(&mut group, &mut system, threads);
         }
     }
     group.finish();
+}
+
+/// One benchmark of `STEPS` steps of `system`, named by its grain and thread counts, its
+/// throughput in particle-steps.
+fn bench_steps(group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>, system: &mut System, threads: usize) {
+    let n = system.len() as u64;
+    group.throughput(Throughput::Elements(n * STEPS));
+    group.bench_with_input(BenchmarkId::new(format!("n{n}"), format!("{threads}threads")), &threads, |b, _| {
+        b.iter(|| system.run(STEPS).unwrap())
+    });
 }
 
 /// The cost of the edge correction: the 2916-grain box on one thread, with and without.
@@ -182,10 +188,7 @@ fn bench_settled_bed(c: &mut Criterion) {
         for threads in [1usize, 2] {
             let mut system = settled_bed(cells, n, threads);
             eprintln!("settled_bed n{n}: {:.2} contacts per grain", 2.0 * system.contact_count() as f64 / n as f64);
-            group.throughput(Throughput::Elements(n as u64 * STEPS));
-            group.bench_with_input(BenchmarkId::new(format!("n{n}"), format!("{threads}threads")), &threads, |b, _| {
-                b.iter(|| system.run(STEPS).unwrap())
-            });
+            bench_steps(&mut group, &mut system, threads);
         }
     }
     group.finish();

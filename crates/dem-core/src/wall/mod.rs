@@ -66,7 +66,7 @@ impl Shape {
     pub fn contacts(&self, centre: &Vec3, radius: f64, friction: bool) -> [Option<(Vec3, f64)>; MAX_CONTACTS] {
         match self {
             Shape::Cone(s) => {
-                let count = if friction { Cone::CONTACTS } else { Cone::FRICTIONLESS_CONTACTS };
+                let count = Cone::contacts_taken(friction);
                 std::array::from_fn(|k| match k {
                     0 => s.contact(centre, radius),
                     k if k < count => s.further_contact(k, centre, radius),
@@ -123,6 +123,16 @@ pub trait Surface: Sync {
     /// without friction must push along normals in planes through its axis, which the
     /// cone's side contacts do not.
     const FRICTIONLESS_CONTACTS: usize = Self::CONTACTS;
+
+    /// How many contacts a wall of this surface takes, with or without friction.
+    #[inline(always)]
+    fn contacts_taken(friction: bool) -> usize {
+        if friction {
+            Self::CONTACTS
+        } else {
+            Self::FRICTIONLESS_CONTACTS
+        }
+    }
 
     /// Unit normal (from the surface towards the centre) and overlap, if touching.
     fn contact(&self, centre: &Vec3, radius: f64) -> Option<(Vec3, f64)>;

@@ -195,7 +195,7 @@ fn grain_contacts<S: Surface, T: Tangential, D: NormalDamping, const ENERGY: boo
         add(&n, &out);
     }
     // Where the further contacts are out of reach only their histories, if any, have to end.
-    let count = if T::ACTIVE { S::CONTACTS } else { S::FRICTIONLESS_CONTACTS };
+    let count = S::contacts_taken(T::ACTIVE);
     if count == 1 || (!surface.further_in_reach(&centre, probe) && !history[1..count].iter().any(ContactHistory::touched)) {
         return;
     }
