@@ -24,56 +24,66 @@ pub enum Fault {
     Escaped { axis: usize },
 }
 
-/// Which end-of-step velocities the first half kick predicts (see [`kick_drift`]).
-#[derive(Debug, Clone, Copy)]
-pub struct Prediction {
-    /// Velocity and spin from all forces, for the energy tally.
-    pub end: bool,
-    /// Velocity without the normal damping forces, for the default rules' damping.
-    pub free: bool,
+/// The end-of-step velocity and spin of each free grain predicted from the accelerations
+/// the first half kick is about to apply, `v + dt/2 a` twice over (for the energy tally
+/// only; a body member keeps the velocity its body gave it). Runs before [`kick_drift`],
+/// which uses the forces up, and sizes the arrays, which untracked runs leave empty.
+pub fn predict_end(parts: &mut Particles, gravity: &Vec3, dt: f64) {
+    let half = 0.5 * dt;
+    let n = parts.len();
+    let Particles { velocity, omega, velocity_end, omega_end, inv_mass, inv_inertia, body, force, torque, .. } = parts;
+    velocity_end.resize(n, Vec3::zeros());
+    omega_end.resize(n, Vec3::zeros());
+    velocity_end
+        .par_iter_mut()
+        .zip(omega_end.par_iter_mut())
+        .zip(velocity.par_iter().zip(omega.par_iter()))
+        .zip(force.par_iter().zip(torque.par_iter()))
+        .zip(inv_mass.par_iter().zip(inv_inertia.par_iter()).zip(body.par_iter()))
+        .with_min_len(MIN_LEN)
+        .for_each(|((((v_end, w_end), (v, w)), (f, t)), ((inv_m, inv_i), b))| {
+            if *b == NO_BODY {
+                let dv = (*f * *inv_m + gravity) * half;
+                let dw = *t * (half * inv_i);
+                (*v_end, *w_end) = ((*v + dv) + dv, (*w + dw) + dw);
+            } else {
+                (*v_end, *w_end) = (*v, *w);
+            }
+        });
 }
 
 /// `force` holds contact forces only; gravity enters the kicks directly.
 ///
 /// First half kick and drift of free grains (bodies move their own members). The forces
 /// and torques are used up here and left at zero for the next evaluation to add into.
-/// The kick also predicts each grain's velocity at the end of the step from the same
-/// accelerations, `v + dt/2 a`, as `predict` asks (a body member keeps the velocity its
-/// body gave it).
-pub fn kick_drift(parts: &mut Particles, reference: &[Vec3], domain: &Domain, gravity: &Vec3, dt: f64, predict: Prediction) -> DriftReport {
+/// With `predict_free` (the default rules) the kick also predicts each grain's velocity at
+/// the end of the step from the same accelerations without the normal damping forces,
+/// `v + dt/2 (a - a_damping)` (a body member keeps the velocity its body gave it).
+pub fn kick_drift(parts: &mut Particles, reference: &[Vec3], domain: &Domain, gravity: &Vec3, dt: f64, predict_free: bool) -> DriftReport {
     let half = 0.5 * dt;
-    let Particles { position, velocity, omega, velocity_end, omega_end, velocity_free, damping, inv_mass, inv_inertia, body, force, torque, .. } =
-        parts;
+    let Particles { position, velocity, omega, velocity_free, damping, inv_mass, inv_inertia, body, force, torque, .. } = parts;
     let (inv_mass, inv_inertia, body) = (&*inv_mass, &*inv_inertia, &*body);
     let (max_displacement2, max_speed2, all_good) = position
         .par_iter_mut()
         .zip(velocity.par_iter_mut().zip(omega.par_iter_mut()))
-        .zip(velocity_end.par_iter_mut().zip(omega_end.par_iter_mut()).zip(velocity_free.par_iter_mut().zip(damping.par_iter_mut())))
+        .zip(velocity_free.par_iter_mut().zip(damping.par_iter_mut()))
         .zip(force.par_iter_mut().zip(torque.par_iter_mut()))
         .zip(inv_mass.par_iter().zip(inv_inertia.par_iter()).zip(body.par_iter().zip(reference.par_iter())))
         .with_min_len(MIN_LEN)
-        .map(|((((x, (v, w)), ((v_end, w_end), (v_free, d))), (f, t)), ((inv_m, inv_i), (b, x0)))| {
+        .map(|((((x, (v, w)), (v_free, d)), (f, t)), ((inv_m, inv_i), (b, x0)))| {
             if *b == NO_BODY {
                 let dv = (*f * *inv_m + gravity) * half;
                 let dw = *t * (half * inv_i);
                 *v += dv;
                 *w += dw;
-                if predict.end {
-                    (*v_end, *w_end) = (*v + dv, *w + dw);
-                }
-                if predict.free {
+                if predict_free {
                     *v_free = *v + dv - *d * (half * inv_m);
                 }
                 *x += *v * dt;
-            } else {
-                if predict.end {
-                    (*v_end, *w_end) = (*v, *w);
-                }
-                if predict.free {
-                    *v_free = *v;
-                }
+            } else if predict_free {
+                *v_free = *v;
             }
-            if predict.free {
+            if predict_free {
                 *d = Vec3::zeros();
             }
             *f = Vec3::zeros();

@@ -16,8 +16,9 @@ pub struct Particles {
     pub position: Vec<Vec3>,
     pub velocity: Vec<Vec3>,
     pub omega: Vec<Vec3>,
-    /// End-of-step velocity and spin predicted by the first half kick from the last step's
-    /// accelerations, `v + dt/2 a_prev` (for the energy tally only).
+    /// End-of-step velocity and spin predicted before the first half kick from the last
+    /// step's accelerations, `v + dt/2 a_prev` (for the energy tally only; empty when it
+    /// is not tracked).
     pub velocity_end: Vec<Vec3>,
     pub omega_end: Vec<Vec3>,
     /// The same velocity predicted without the normal damping forces (what the default
@@ -91,8 +92,8 @@ impl<'a> GrainView<'a> {
             position,
             velocity: &velocity[..n],
             omega: &omega[..n],
-            velocity_end: &velocity_end[..n],
-            omega_end: &omega_end[..n],
+            velocity_end: &velocity_end[..n.min(velocity_end.len())],
+            omega_end: &omega_end[..n.min(omega_end.len())],
             velocity_free: &velocity_free[..n],
             radius: &radius[..n],
             mass: &mass[..n],
@@ -102,6 +103,19 @@ impl<'a> GrainView<'a> {
 }
 
 impl Particles {
+    /// At a set-up evaluation the velocities are those of the current time, so the
+    /// end-of-step velocities the energy tally reads are the velocities themselves; an
+    /// untracked run keeps no such arrays.
+    pub fn set_up_end_velocities(&mut self, energy: bool) {
+        if energy {
+            self.velocity_end.clone_from(&self.velocity);
+            self.omega_end.clone_from(&self.omega);
+        } else {
+            self.velocity_end = Vec::new();
+            self.omega_end = Vec::new();
+        }
+    }
+
     pub fn len(&self) -> usize {
         self.tag.len()
     }
@@ -119,6 +133,9 @@ impl Particles {
     /// Apply the permutation `order` (new slot k holds old slot order[k]) to every array.
     pub fn permute(&mut self, order: &[usize]) {
         fn apply<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[usize]) {
+            if v.is_empty() {
+                return; // an array this run does not use
+            }
             let old = std::mem::take(v);
             *v = order.par_iter().map(|&k| old[k]).collect();
         }

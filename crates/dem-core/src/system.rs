@@ -10,7 +10,7 @@ use crate::contact::{
     pair_forces, ContactHistory, MindlinHistory, MindlinProjected, NoFriction, PairBuffers, StepRule, ThesisDamping, TsujiDamping,
 };
 use crate::error::{require_positive, DemError, Result};
-use crate::integrate::{self, Fault, Prediction};
+use crate::integrate::{self, Fault};
 use crate::neighbor::{CellGrid, PairList};
 use crate::species::{stable_time_step, PairTable};
 use crate::state::{Particles, Vec3, NO_BODY};
@@ -392,8 +392,11 @@ impl System {
         if let Some(lid) = &mut self.lid {
             lid.kick_drift(dt);
         }
-        let predict = Prediction { end: self.trackers.energy.is_some(), free: self.convention == Convention::Granrust };
-        let report = integrate::kick_drift(&mut self.parts, &self.reference, &self.domain, &self.gravity, dt, predict);
+        if self.trackers.energy.is_some() {
+            integrate::predict_end(&mut self.parts, &self.gravity, dt);
+        }
+        let predict_free = self.convention == Convention::Granrust;
+        let report = integrate::kick_drift(&mut self.parts, &self.reference, &self.domain, &self.gravity, dt, predict_free);
         let drifted = Instant::now();
         self.times.integrate += (drifted - clock).as_secs_f64();
         self.step += 1;
@@ -451,6 +454,9 @@ impl System {
     /// [`StepRule`].
     pub(crate) fn compute_forces(&mut self, shear_dt: f64, edge_reach: Option<f64>) {
         let energy = self.trackers.energy.is_some();
+        if shear_dt == 0.0 {
+            self.parts.set_up_end_velocities(energy);
+        }
         let n = self.parts.len();
         let Self {
             parts, domain, table, walls, wall_history, wall_gaps, list, buffers, pool, friction, tsuji, times, convention, drive_now,
@@ -492,7 +498,7 @@ impl System {
                 let record = if recorded[w] || energy {
                     wall_record[w].resize(n, [Vec3::zeros(); 2]);
                     wall_dissipation[w].resize(n, 0.0);
-                    Some(WallRecord { force: &mut wall_record[w], dissipation: &mut wall_dissipation[w] })
+                    Some(WallRecord { force: &mut wall_record[w], dissipation: &mut wall_dissipation[w], energy })
                 } else {
                     None
                 };
@@ -719,8 +725,8 @@ fn validate_particles(cfg: &SystemConfig) -> Result<Particles> {
         position: cfg.position.clone(),
         velocity: cfg.velocity.clone(),
         omega: cfg.omega.clone(),
-        velocity_end: cfg.velocity.clone(),
-        omega_end: cfg.omega.clone(),
+        velocity_end: Vec::new(),
+        omega_end: Vec::new(),
         velocity_free: cfg.velocity.clone(),
         damping: vec![Vec3::zeros(); n],
         image: vec![[0; 3]; n],

@@ -1,7 +1,9 @@
 //! The pass over particle pairs. Pairs are evaluated in parallel in fixed-size chunks,
 //! each chunk collecting only its touching pairs; the contacts are then added to the
 //! particles in pair order. The chunking does not depend on the thread count, so the sums
-//! are bitwise identical for any number of threads, without atomics.
+//! are bitwise identical for any number of threads, without atomics. The list is taken a
+//! round of [`ROUND`] chunks at a time, evaluated and then added, so that the buffers hold
+//! at most one round's contacts whatever the number of grains.
 //!
 //! On one thread the contacts are added as they are evaluated, in the same pair order:
 //! the same sums, bitwise, without writing each contact out and reading it back.
@@ -20,6 +22,11 @@ use crate::state::{GrainView, Particles, Vec3};
 /// Pairs per chunk of the parallel pass (fixed: the order of the sums depends on it).
 const CHUNK: usize = 2048;
 
+/// Chunks per round of the parallel pass. A round's buffers (about 2.5 MB on a dense bed)
+/// stay in cache between its evaluation and its sums; buffering a whole list cost 260 bytes
+/// per grain at 10^6 grains. Any value gives the same sums: they are taken in pair order.
+const ROUND: usize = 16;
+
 /// One touching pair: force on `i` (the force on `j` is its opposite) and both torques.
 #[derive(Debug, Clone, Copy)]
 pub struct PairContact {
@@ -33,23 +40,18 @@ pub struct PairContact {
     pub dissipation: f64,
 }
 
-/// Scratch of the pair pass: the touching pairs of each chunk, reused between steps, or,
-/// after a one-thread pass, the power its contacts dissipated.
+/// Scratch of the pair pass: the touching pairs of each chunk of a round, reused between
+/// rounds and steps, and the power the last pass's contacts dissipated.
 #[derive(Debug, Clone, Default)]
 pub struct PairBuffers {
     chunks: Vec<Vec<PairContact>>,
-    serial_dissipation: Option<f64>,
+    dissipation: f64,
 }
 
 impl PairBuffers {
-    /// The touching pairs of the last parallel pass, in pair order.
-    fn contacts(&self) -> impl Iterator<Item = &PairContact> {
-        self.chunks.iter().flatten()
-    }
-
     /// Power dissipated by the pairs in the last pass (zero unless it was tracked), W.
     pub fn dissipation(&self) -> f64 {
-        self.serial_dissipation.unwrap_or_else(|| self.contacts().map(|c| c.dissipation).sum())
+        self.dissipation
     }
 }
 
@@ -71,7 +73,7 @@ impl Sums {
         (parts.force, parts.torque, parts.damping) = (self.force, self.torque, self.damping);
     }
 
-    /// Add one contact, as [`scatter`] does.
+    /// Add one contact.
     #[inline(always)]
     fn add<T: Tangential, const DAMPING: bool>(&mut self, c: &PairContact) {
         let (i, j) = (c.i as usize, c.j as usize);
@@ -105,9 +107,9 @@ pub fn pair_forces<T: Tangential, D: NormalDamping, const ENERGY: bool>(
 ) {
     let reach = rule.edge_reach.unwrap_or(0.0);
     let rules = (arm_factor, rule, reach);
-    if rayon::current_num_threads() == 1 {
-        let mut sums = Sums::take_from(parts);
-        let dissipation = match (domain.any_periodic(), rule.edge_reach.is_some(), rule.split_damping) {
+    let mut sums = Sums::take_from(parts);
+    buffers.dissipation = if rayon::current_num_threads() == 1 {
+        match (domain.any_periodic(), rule.edge_reach.is_some(), rule.split_damping) {
             (true, true, true) => serial::<T, D, ENERGY, true, true, true>(parts, table, list, &mut sums, rules),
             (true, true, false) => serial::<T, D, ENERGY, true, true, false>(parts, table, list, &mut sums, rules),
             (true, false, true) => serial::<T, D, ENERGY, true, false, true>(parts, table, list, &mut sums, rules),
@@ -116,27 +118,24 @@ pub fn pair_forces<T: Tangential, D: NormalDamping, const ENERGY: bool>(
             (false, true, false) => serial::<T, D, ENERGY, false, true, false>(parts, table, list, &mut sums, rules),
             (false, false, true) => serial::<T, D, ENERGY, false, false, true>(parts, table, list, &mut sums, rules),
             (false, false, false) => serial::<T, D, ENERGY, false, false, false>(parts, table, list, &mut sums, rules),
-        };
-        sums.put_back(parts);
-        buffers.serial_dissipation = Some(dissipation);
-        return;
-    }
-    buffers.serial_dissipation = None;
-    match (domain.any_periodic(), rule.edge_reach.is_some()) {
-        (true, true) => pass::<T, D, ENERGY, true, true>(parts, table, list, buffers, rules),
-        (true, false) => pass::<T, D, ENERGY, true, false>(parts, table, list, buffers, rules),
-        (false, true) => pass::<T, D, ENERGY, false, true>(parts, table, list, buffers, rules),
-        (false, false) => pass::<T, D, ENERGY, false, false>(parts, table, list, buffers, rules),
-    }
-    if rule.split_damping {
-        scatter::<T, true>(parts, buffers);
+        }
     } else {
-        scatter::<T, false>(parts, buffers);
-    }
+        match (domain.any_periodic(), rule.edge_reach.is_some(), rule.split_damping) {
+            (true, true, true) => pass::<T, D, ENERGY, true, true, true>(parts, table, list, buffers, &mut sums, rules),
+            (true, true, false) => pass::<T, D, ENERGY, true, true, false>(parts, table, list, buffers, &mut sums, rules),
+            (true, false, true) => pass::<T, D, ENERGY, true, false, true>(parts, table, list, buffers, &mut sums, rules),
+            (true, false, false) => pass::<T, D, ENERGY, true, false, false>(parts, table, list, buffers, &mut sums, rules),
+            (false, true, true) => pass::<T, D, ENERGY, false, true, true>(parts, table, list, buffers, &mut sums, rules),
+            (false, true, false) => pass::<T, D, ENERGY, false, true, false>(parts, table, list, buffers, &mut sums, rules),
+            (false, false, true) => pass::<T, D, ENERGY, false, false, true>(parts, table, list, buffers, &mut sums, rules),
+            (false, false, false) => pass::<T, D, ENERGY, false, false, false>(parts, table, list, buffers, &mut sums, rules),
+        }
+    };
+    sums.put_back(parts);
 }
 
 /// The one-thread pass: each contact added as it is evaluated (in pair order, as the
-/// parallel pass's [`scatter`] adds them); returns the power the contacts dissipate.
+/// parallel pass adds them); returns the power the contacts dissipate.
 fn serial<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: bool, const EDGE: bool, const DAMPING: bool>(
     parts: &Particles,
     table: &PairTable,
@@ -144,7 +143,7 @@ fn serial<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: b
     sums: &mut Sums,
     rules: Rules<'_>,
 ) -> f64 {
-    let PairList { pairs, history, image } = list;
+    let PairList { pairs, history, image, shifts } = list;
     let parts = GrainView::of(parts);
     // -0.0 starts the sum as `Iterator::sum` does, so that both passes give the same bits.
     let mut dissipation = -0.0;
@@ -155,8 +154,8 @@ fn serial<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: b
         }
     };
     if PERIODIC {
-        for ((pair, history), shift) in pairs.iter().zip(history.iter_mut()).zip(image.iter()) {
-            add(evaluate::<T, D, ENERGY, true, EDGE>(&parts, table, pair, shift, history, rules));
+        for ((pair, history), &code) in pairs.iter().zip(history.iter_mut()).zip(image.iter()) {
+            add(evaluate::<T, D, ENERGY, true, EDGE>(&parts, table, pair, shifts.get(code), history, rules));
         }
     } else {
         for (pair, history) in pairs.iter().zip(history.iter_mut()) {
@@ -170,36 +169,48 @@ fn serial<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: b
 type Rules<'a> = (f64, &'a StepRule, f64);
 
 
-fn pass<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: bool, const EDGE: bool>(
+/// The parallel pass, round by round: each round's chunks are evaluated in parallel, then
+/// their contacts added in pair order (as [`serial`] adds them); returns the power the
+/// contacts dissipate.
+fn pass<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: bool, const EDGE: bool, const DAMPING: bool>(
     parts: &Particles,
     table: &PairTable,
     list: &mut PairList,
     buffers: &mut PairBuffers,
+    sums: &mut Sums,
     rules: Rules<'_>,
-) {
-    buffers.chunks.resize_with(list.pairs.len().div_ceil(CHUNK), Vec::new);
-    let PairList { pairs, history, image } = list;
+) -> f64 {
+    let rounds = list.pairs.len().div_ceil(CHUNK).min(ROUND);
+    buffers.chunks.resize_with(rounds, Vec::new);
+    let PairList { pairs, history, image, shifts } = list;
     let parts = &GrainView::of(parts);
-    let work = pairs.par_chunks(CHUNK).zip(history.par_chunks_mut(CHUNK)).zip(buffers.chunks.par_iter_mut());
-    if PERIODIC {
-        work.zip(image.par_chunks(CHUNK)).for_each(|(((pairs, histories), out), shifts)| {
-            out.clear();
-            for ((pair, history), shift) in pairs.iter().zip(histories.iter_mut()).zip(shifts) {
-                if let Some(contact) = evaluate::<T, D, ENERGY, true, EDGE>(parts, table, pair, shift, history, rules) {
-                    out.push(contact);
+    let mut dissipation = -0.0;
+    let round = CHUNK * ROUND;
+    for (start, (pairs, history)) in pairs.chunks(round).zip(history.chunks_mut(round)).enumerate() {
+        let work = pairs.par_chunks(CHUNK).zip(history.par_chunks_mut(CHUNK)).zip(buffers.chunks.par_iter_mut());
+        if PERIODIC {
+            let codes = &image[start * round..(start * round + pairs.len())];
+            work.zip(codes.par_chunks(CHUNK)).for_each(|(((pairs, histories), out), codes)| {
+                out.clear();
+                for ((pair, history), &code) in pairs.iter().zip(histories.iter_mut()).zip(codes) {
+                    out.extend(evaluate::<T, D, ENERGY, true, EDGE>(parts, table, pair, shifts.get(code), history, rules));
                 }
-            }
-        });
-    } else {
-        work.for_each(|((pairs, histories), out)| {
-            out.clear();
-            for (pair, history) in pairs.iter().zip(histories.iter_mut()) {
-                if let Some(contact) = evaluate::<T, D, ENERGY, false, EDGE>(parts, table, pair, &Vec3::zeros(), history, rules) {
-                    out.push(contact);
+            });
+        } else {
+            work.for_each(|((pairs, histories), out)| {
+                out.clear();
+                for (pair, history) in pairs.iter().zip(histories.iter_mut()) {
+                    out.extend(evaluate::<T, D, ENERGY, false, EDGE>(parts, table, pair, &Vec3::zeros(), history, rules));
                 }
-            }
-        });
+            });
+        }
+        let chunks = pairs.len().div_ceil(CHUNK);
+        for c in buffers.chunks[..chunks].iter().flatten() {
+            sums.add::<T, DAMPING>(c);
+            dissipation += c.dissipation;
+        }
     }
+    dissipation
 }
 
 #[inline(always)]
@@ -281,12 +292,3 @@ fn end_kinematics<const ENERGY: bool>(p: &GrainView<'_>, i: usize, j: usize, kin
     Kinematics { v_i: p.velocity_end[i], omega_i: p.omega_end[i], v_j: p.velocity_end[j], omega_j: p.omega_end[j] }
 }
 
-/// Add the contacts to the particles in pair order (onto forces the kick left at zero),
-/// and with `DAMPING` their normal damping forces to `parts.damping`.
-fn scatter<T: Tangential, const DAMPING: bool>(parts: &mut Particles, buffers: &PairBuffers) {
-    let mut sums = Sums::take_from(parts);
-    for c in buffers.contacts() {
-        sums.add::<T, DAMPING>(c);
-    }
-    sums.put_back(parts);
-}

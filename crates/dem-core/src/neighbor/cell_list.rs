@@ -13,13 +13,6 @@ pub struct CellGrid {
     inv_size: Vec3,
     pub dims: [usize; 3],
     periodic: [bool; 3],
-    /// Compressed rows of the distinct cells around each cell (itself included), in
-    /// increasing order: visiting them in that order visits particles in slot order.
-    around_start: Vec<u32>,
-    around: Vec<u32>,
-    /// Whether a cell's neighbourhood reaches across a periodic boundary (only those
-    /// cells need minimum-image distances).
-    wraps: Vec<bool>,
 }
 
 impl CellGrid {
@@ -30,17 +23,12 @@ impl CellGrid {
         loop {
             let dims = Self::dims_for(&len, size);
             if dims.iter().product::<usize>() <= MAX_CELLS_PER_PARTICLE * n_particles.max(16) {
-                let mut grid = Self {
+                return Self {
                     lo: domain.lo,
                     inv_size: Vec3::new(dims[0] as f64 / len[0], dims[1] as f64 / len[1], dims[2] as f64 / len[2]),
                     dims,
                     periodic: domain.periodic,
-                    around_start: vec![0],
-                    around: Vec::new(),
-                    wraps: Vec::new(),
                 };
-                grid.tabulate_neighbourhoods();
-                return grid;
             }
             size *= 1.25;
         }
@@ -73,63 +61,78 @@ impl CellGrid {
         self.linear(self.coords(x))
     }
 
-    /// The distinct cells adjacent to (and including) cell `cell`, in increasing order.
-    #[inline]
-    pub fn around(&self, cell: usize) -> &[u32] {
-        &self.around[self.around_start[cell] as usize..self.around_start[cell + 1] as usize]
-    }
-
-    /// Whether the neighbourhood of `cell` reaches across a periodic boundary.
-    pub fn wraps(&self, cell: usize) -> bool {
-        self.wraps[cell]
-    }
-
-    fn tabulate_neighbourhoods(&mut self) {
-        let mut cells = Vec::with_capacity(27);
-        for z in 0..self.dims[2] {
-            for y in 0..self.dims[1] {
-                for x in 0..self.dims[0] {
-                    let c = [x, y, z];
-                    // A neighbour index outside the grid on a periodic axis is an image.
-                    let wraps = (0..3).any(|a| self.periodic[a] && (c[a] == 0 || c[a] + 1 == self.dims[a]));
-                    self.wraps.push(wraps);
-                    self.neighbourhood(c, &mut cells);
-                    cells.sort_unstable();
-                    self.around.extend(cells.iter().map(|&c| c as u32));
-                    self.around_start.push(self.around.len() as u32);
-                }
-            }
-        }
-    }
-
-    /// The distinct cells adjacent to (and including) `c`, periodic images folded in.
-    fn neighbourhood(&self, c: [usize; 3], out: &mut Vec<usize>) {
-        out.clear();
-        let axis = |a: usize| -> Vec<usize> {
+    /// The distinct cells adjacent to (and including) cell `cell`, periodic images folded
+    /// in, in increasing order: visiting them in that order visits grains in slot order.
+    /// Found when asked rather than tabulated: a table of 27 neighbours per cell cost more
+    /// memory than the grains' own state in a tall, sparsely filled box.
+    pub fn around(&self, cell: usize) -> Neighbourhood {
+        let c = self.unlinear(cell);
+        let axis = |a: usize| -> ([usize; 3], usize) {
             let d = self.dims[a] as isize;
-            let mut v: Vec<usize> = (-1isize..=1)
-                .filter_map(|o| {
-                    let k = c[a] as isize + o;
-                    if (0..d).contains(&k) {
-                        Some(k as usize)
-                    } else if self.periodic[a] {
-                        Some(k.rem_euclid(d) as usize)
-                    } else {
-                        None
-                    }
-                })
-                .collect();
-            v.sort_unstable();
-            v.dedup();
-            v
+            let mut v = [0usize; 3];
+            let mut len = 0;
+            for o in -1isize..=1 {
+                let k = c[a] as isize + o;
+                let k = if (0..d).contains(&k) {
+                    k
+                } else if self.periodic[a] {
+                    k.rem_euclid(d)
+                } else {
+                    continue;
+                };
+                v[len] = k as usize;
+                len += 1;
+            }
+            // A periodic axis of one or two cells meets the same cell twice.
+            v[..len].sort_unstable();
+            let mut distinct = 0;
+            for k in 0..len {
+                if distinct == 0 || v[k] != v[distinct - 1] {
+                    v[distinct] = v[k];
+                    distinct += 1;
+                }
+            }
+            (v, distinct)
         };
-        let (xs, ys, zs) = (axis(0), axis(1), axis(2));
-        for &z in &zs {
-            for &y in &ys {
-                for &x in &xs {
-                    out.push(self.linear([x, y, z]));
+        let ((xs, nx), (ys, ny), (zs, nz)) = (axis(0), axis(1), axis(2));
+        let mut out = Neighbourhood { cells: [0; 27], len: 0 };
+        // z, y and x each ascending: the linear indices come out ascending.
+        for &z in &zs[..nz] {
+            for &y in &ys[..ny] {
+                for &x in &xs[..nx] {
+                    out.cells[out.len] = self.linear([x, y, z]) as u32;
+                    out.len += 1;
                 }
             }
         }
+        out
+    }
+
+    /// Whether the neighbourhood of `cell` reaches across a periodic boundary (only those
+    /// cells need minimum-image distances).
+    pub fn wraps(&self, cell: usize) -> bool {
+        let c = self.unlinear(cell);
+        (0..3).any(|a| self.periodic[a] && (c[a] == 0 || c[a] + 1 == self.dims[a]))
+    }
+
+    fn unlinear(&self, cell: usize) -> [usize; 3] {
+        let [dx, dy, _] = self.dims;
+        [cell % dx, (cell / dx) % dy, cell / (dx * dy)]
     }
 }
+
+/// The cells around a cell (at most 27), see [`CellGrid::around`].
+#[derive(Debug, Clone, Copy)]
+pub struct Neighbourhood {
+    cells: [u32; 27],
+    len: usize,
+}
+
+impl std::ops::Deref for Neighbourhood {
+    type Target = [u32];
+
+    fn deref(&self) -> &[u32] {
+        &self.cells[..self.len]
+    }
+}
+

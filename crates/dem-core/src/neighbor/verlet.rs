@@ -41,18 +41,53 @@ fn pairs_of<const WRAP: bool>(
     }
 }
 
-/// Minimum-image shift of each pair at positions `x` (empty without periodic axes).
-fn periodic_images(pairs: &[[u32; 2]], x: &[Vec3], domain: &Domain) -> Vec<Vec3> {
+/// The periodic shifts a pair can need: `shift[code]` with `code = 9 k_z + 3 k_y + k_x`,
+/// each `k` 0, 1 or 2 for a shift of -L, 0 or +L along its axis.
+#[derive(Debug, Clone, Default)]
+pub struct PeriodicShifts {
+    shift: Vec<Vec3>,
+}
+
+impl PeriodicShifts {
+    fn of(domain: &Domain) -> Self {
+        let l = domain.hi - domain.lo;
+        let along = |a: usize, k: usize| [-l[a], 0.0, l[a]][k];
+        let shift = (0..27).map(|code| Vec3::new(along(0, code % 3), along(1, (code / 3) % 3), along(2, code / 9))).collect();
+        Self { shift }
+    }
+
+    #[inline(always)]
+    pub fn get(&self, code: u8) -> &Vec3 {
+        &self.shift[code as usize]
+    }
+}
+
+/// Minimum-image shift code of each pair at positions `x` (empty without periodic axes).
+/// The shift of a pair is exactly -L, 0 or +L along each axis: `minimum_image(d) - d`
+/// subtracts L from an `L/2 < d < 2L`, which is exact (Sterbenz), so the codes give the
+/// same bits as the shifts themselves at a twenty-fourth of their memory.
+fn periodic_images(pairs: &[[u32; 2]], x: &[Vec3], domain: &Domain) -> Vec<u8> {
     if !domain.any_periodic() {
         return Vec::new();
     }
-    pairs
-        .par_iter()
-        .map(|p| {
-            let d = x[p[0] as usize] - x[p[1] as usize];
-            domain.minimum_image(d) - d
-        })
-        .collect()
+    pairs.par_iter().map(|p| shift_code(domain, x[p[0] as usize] - x[p[1] as usize])).collect()
+}
+
+fn shift_code(domain: &Domain, d: Vec3) -> u8 {
+    let shift = domain.minimum_image(d) - d;
+    let l = domain.hi - domain.lo;
+    let k = |a: usize| -> u8 {
+        if shift[a] == 0.0 {
+            1
+        } else if shift[a] < 0.0 {
+            0
+        } else {
+            2
+        }
+    };
+    let code = k(0) + 3 * k(1) + 9 * k(2);
+    debug_assert!((0..3).all(|a| shift[a] == [-l[a], 0.0, l[a]][[k(0), k(1), k(2)][a] as usize]), "inexact shift {shift:?}");
+    code
 }
 
 /// Contact histories keyed by the tags of the two grains, so that they survive rebuilds
@@ -72,11 +107,12 @@ pub struct PairList {
     /// History of each pair: shear displacement and last normal force (zero when not in
     /// contact).
     pub history: Vec<ContactHistory>,
-    /// Periodic shift of each pair, `x_i - x_j + image[k]` being the minimum image: fixed
-    /// between builds (positions are wrapped at a build and move less than half a skin
-    /// until the next), so the pair pass needs no minimum-image arithmetic. Empty when no
-    /// axis is periodic.
-    pub image: Vec<Vec3>,
+    /// Periodic shift of each pair, `x_i - x_j + shifts.get(image[k])` being the minimum
+    /// image: fixed between builds (positions are wrapped at a build and move less than half
+    /// a skin until the next), so the pair pass needs no minimum-image arithmetic. Empty
+    /// when no axis is periodic.
+    pub image: Vec<u8>,
+    pub shifts: PeriodicShifts,
 }
 
 impl PairList {
@@ -96,11 +132,12 @@ impl PairList {
                         continue;
                     }
                     let cells = grid.around(cell);
+                    let wraps = grid.wraps(cell);
                     for i in first..last {
-                        if grid.wraps(cell) {
-                            pairs_of::<true>(i, cells, parts, domain, cell_start, skin, &mut pairs);
+                        if wraps {
+                            pairs_of::<true>(i, &cells, parts, domain, cell_start, skin, &mut pairs);
                         } else {
-                            pairs_of::<false>(i, cells, parts, domain, cell_start, skin, &mut pairs);
+                            pairs_of::<false>(i, &cells, parts, domain, cell_start, skin, &mut pairs);
                         }
                     }
                 }
@@ -110,14 +147,14 @@ impl PairList {
         let pairs: Vec<[u32; 2]> = rows.concat();
         let history = vec![ContactHistory::default(); pairs.len()];
         let image = periodic_images(&pairs, &parts.position, domain);
-        Self { pairs, history, image }
+        Self { pairs, history, image, shifts: PeriodicShifts::of(domain) }
     }
 
     /// The list of a checkpoint: its pairs and histories, with the periodic shifts
     /// recomputed from the positions of the last build (`reference`).
     pub fn from_parts(pairs: Vec<[u32; 2]>, history: Vec<ContactHistory>, reference: &[Vec3], domain: &Domain) -> Self {
         let image = periodic_images(&pairs, reference, domain);
-        Self { pairs, history, image }
+        Self { pairs, history, image, shifts: PeriodicShifts::of(domain) }
     }
 
     /// Remember the non-zero histories by tag, oriented from the lower tag to the higher.
@@ -143,12 +180,12 @@ impl PairList {
         if memory.is_empty() {
             return;
         }
-        let image = &self.image;
+        let (image, shifts) = (&self.image, &self.shifts);
         self.pairs.par_iter().zip(self.history.par_iter_mut()).enumerate().for_each(|(k, (p, h))| {
             // Only pairs touching or just parted can carry a history (the edge correction
             // of a release needs to know the pair touched), so farther ones skip the look-up.
             let (i, j) = (p[0] as usize, p[1] as usize);
-            let d = parts.position[i] - parts.position[j] + image.get(k).copied().unwrap_or_else(Vec3::zeros);
+            let d = parts.position[i] - parts.position[j] + image.get(k).map_or_else(Vec3::zeros, |&c| *shifts.get(c));
             let reach = parts.radius[i] + parts.radius[j] + slack;
             if d.norm_squared() >= reach * reach {
                 return;
@@ -158,5 +195,44 @@ impl PairList {
                 *h = if ti < tj { *v } else { v.flipped() };
             }
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The stored codes give the shifts `minimum_image(d) - d` bit for bit, for boxes whose
+    /// lengths are not round numbers and grains anywhere in them, the faces included.
+    #[test]
+    fn shift_codes_are_the_exact_minimum_image_shifts() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (lo, hi) in [(-0.0131, 0.0849), (0.1, 0.1 + 1.0 / 3.0), (-7.3e-3, 2.1e-2)] {
+            let domain = Domain { lo: Vec3::new(lo, 2.0 * lo, -lo), hi: Vec3::new(hi, 3.0 * hi, 0.7 * hi), periodic: [true, true, true] };
+            let shifts = PeriodicShifts::of(&domain);
+            let span = domain.hi - domain.lo;
+            let mut shifted = 0;
+            for trial in 0..20_000 {
+                let at = |u: f64, a: usize| match trial % 5 {
+                    0 => domain.lo[a],
+                    1 => domain.hi[a],
+                    _ => domain.lo[a] + u * span[a],
+                };
+                let (xi, xj) = (Vec3::new(at(uniform(), 0), at(uniform(), 1), at(uniform(), 2)), Vec3::new(uniform(), uniform(), uniform()));
+                let xj = domain.lo + xj.component_mul(&span);
+                let d = xi - xj;
+                let exact = domain.minimum_image(d) - d;
+                let code = shift_code(&domain, d);
+                assert_eq!(shifts.get(code).map(f64::to_bits), exact.map(f64::to_bits), "d = {d:?}");
+                shifted += usize::from(exact != Vec3::zeros());
+            }
+            assert!(shifted > 5000, "the trials must cross the faces: {shifted}");
+        }
     }
 }

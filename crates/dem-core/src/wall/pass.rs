@@ -16,8 +16,12 @@ const MIN_LEN: usize = 512;
 pub struct WallRecord<'a> {
     /// Normal and tangential force of the wall on each grain (internal slots).
     pub force: &'a mut [[Vec3; 2]],
-    /// Power dissipated in each grain's contact at the end of the step, W.
+    /// Power dissipated in each grain's contact at the end of the step, W (zero unless
+    /// `energy`).
     pub dissipation: &'a mut [f64],
+    /// Whether the energy balance is tracked: only then is the dissipation computed (it
+    /// reads the end-of-step velocities, which only a tracked run predicts).
+    pub energy: bool,
 }
 
 /// What a mesh wall keeps per grain from the last neighbour build, when its mesh query is
@@ -130,7 +134,10 @@ pub fn wall_forces(
         (@damped $s:expr, $t:ty, $d:ty, $edge:literal) => {
             match record {
                 None => pass::<_, $t, $d, $edge>(wall, $s, motion, parts, history, rule, reach.unwrap_or(0.0), far),
-                Some(r) => pass_recorded::<_, $t, $d, $edge>(wall, $s, motion, parts, history, r, rule, reach.unwrap_or(0.0), far),
+                Some(r) if r.energy => {
+                    pass_recorded::<_, $t, $d, $edge, true>(wall, $s, motion, parts, history, r, rule, reach.unwrap_or(0.0), far)
+                }
+                Some(r) => pass_recorded::<_, $t, $d, $edge, false>(wall, $s, motion, parts, history, r, rule, reach.unwrap_or(0.0), far),
             }
         };
         ($s:expr, $t:ty, $edge:literal) => {
@@ -326,10 +333,11 @@ fn pass<S: Surface, T: Tangential, D: NormalDamping, const EDGE: bool>(
         });
 }
 
-/// The same pass, also writing each grain's normal and tangential force and the energy its
-/// contact dissipated (for the lid, the wall_force observable and the energy balance).
+/// The same pass, also writing each grain's normal and tangential force (for the lid and the
+/// wall_force observable) and, with `ENERGY`, the power its contact dissipated (for the
+/// energy balance).
 #[allow(clippy::too_many_arguments)]
-fn pass_recorded<S: Surface, T: Tangential, D: NormalDamping, const EDGE: bool>(
+fn pass_recorded<S: Surface, T: Tangential, D: NormalDamping, const EDGE: bool, const ENERGY: bool>(
     wall: &Wall,
     surface: &S,
     motion: (Vec3, Vec3),
@@ -353,7 +361,7 @@ fn pass_recorded<S: Surface, T: Tangential, D: NormalDamping, const EDGE: bool>(
             if out_of_reach(far, i, h) {
                 return;
             }
-            grain_contacts::<S, T, D, true, EDGE>(wall, surface, i, motion, &grains, h, rule, reach, |normal, out| {
+            grain_contacts::<S, T, D, ENERGY, EDGE>(wall, surface, i, motion, &grains, h, rule, reach, |normal, out| {
                 add_to_grain::<T>(out, normal, rule, (&mut *f, &mut *tq, &mut *d));
                 let fn_part = normal * out.force.dot(normal);
                 rec[0] += fn_part;
