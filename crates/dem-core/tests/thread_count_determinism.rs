@@ -1,17 +1,17 @@
 //! Results are bitwise identical for any thread count (README): a vibrated frictional heap
 //! run with 1, 2, 3, 4 and 7 threads. The heap is sized so that every parallel pass splits
 //! unevenly: 2600 grains (not a multiple of the particle passes' minimum piece, 1024), and
-//! more than two pair chunks of 2048 (contact/pairs.rs), the last one partial; and a
-//! larger heap whose pair list spans more than two of the parallel pass's rounds of 16 chunks.
+//! more than two pair chunks of 512 (contact/pairs.rs), the last one partial; and a
+//! larger heap whose pair list spans more than two of the parallel pass's rounds of 64 chunks.
 
 mod common;
 
 use common::{assert_bitwise, heap};
 use dem_core::System;
 
-const PAIR_CHUNK: usize = 2048;
+const PAIR_CHUNK: usize = 512;
 const PARTICLE_MIN_LEN: usize = 1024;
-const PAIR_ROUND: usize = 16 * PAIR_CHUNK;
+const PAIR_ROUND: usize = 64 * PAIR_CHUNK;
 
 fn run(threads: usize) -> System {
     run_heap((13, 10, 20), 300, threads)

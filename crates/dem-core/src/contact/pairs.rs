@@ -19,13 +19,16 @@ use crate::neighbor::PairList;
 use crate::species::PairTable;
 use crate::state::{GrainView, Particles, Vec3};
 
-/// Pairs per chunk of the parallel pass (fixed: the order of the sums depends on it).
-const CHUNK: usize = 2048;
+/// Pairs per chunk of the parallel pass: the piece of work a thread takes at a time. Any
+/// value gives the same sums (they are taken in pair order); on the 2600-grain settled bed
+/// with two threads the pair pass took 10-15 % less time with 512 than with 2048, whose
+/// pieces left a thread idle at the end of each round.
+const CHUNK: usize = 512;
 
 /// Chunks per round of the parallel pass. A round's buffers (about 2.5 MB on a dense bed)
 /// stay in cache between its evaluation and its sums; buffering a whole list cost 260 bytes
-/// per grain at 10^6 grains. Any value gives the same sums: they are taken in pair order.
-const ROUND: usize = 16;
+/// per grain at 10^6 grains. Any value gives the same sums.
+const ROUND: usize = 64;
 
 /// One touching pair: force on `i` (the force on `j` is its opposite) and both torques.
 #[derive(Debug, Clone, Copy)]
