@@ -1,12 +1,13 @@
 //! The pass over particle pairs. Pairs are evaluated in parallel in fixed-size chunks,
 //! each chunk collecting only its touching pairs; the contacts are then added to the
-//! particles in pair order. The chunking does not depend on the thread count, so the sums
-//! are bitwise identical for any number of threads, without atomics. The list is taken a
+//! particles in pair order, whatever the chunks and the thread count, so that the sums are
+//! bitwise identical for any number of threads, without atomics. The list is taken a
 //! round of [`ROUND`] chunks at a time, evaluated and then added, so that the buffers hold
 //! at most one round's contacts whatever the number of grains.
 //!
-//! On one thread the contacts are added as they are evaluated, in the same pair order:
-//! the same sums, bitwise, without writing each contact out and reading it back.
+//! On one thread, or for a list of one chunk, the contacts are added as they are evaluated,
+//! in the same pair order: the same sums, bitwise, without writing each contact out and
+//! reading it back.
 
 use rayon::prelude::*;
 
@@ -111,7 +112,8 @@ pub fn pair_forces<T: Tangential, D: NormalDamping, const ENERGY: bool>(
     let reach = rule.edge_reach.unwrap_or(0.0);
     let rules = (arm_factor, rule, reach);
     let mut sums = Sums::take_from(parts);
-    buffers.dissipation = if rayon::current_num_threads() == 1 {
+    // A list of one chunk has nothing to share out: the one-thread pass gives the same sums.
+    buffers.dissipation = if rayon::current_num_threads() == 1 || list.pairs.len() <= CHUNK {
         match (domain.any_periodic(), rule.edge_reach.is_some(), rule.split_damping) {
             (true, true, true) => serial::<T, D, ENERGY, true, true, true>(parts, table, list, &mut sums, rules),
             (true, true, false) => serial::<T, D, ENERGY, true, true, false>(parts, table, list, &mut sums, rules),
