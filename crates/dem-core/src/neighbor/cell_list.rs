@@ -135,4 +135,3 @@ impl std::ops::Deref for Neighbourhood {
         &self.cells[..self.len]
     }
 }
-

@@ -73,6 +73,7 @@ fn periodic_images(pairs: &[[u32; 2]], x: &[Vec3], domain: &Domain) -> Vec<u8> {
     pairs.par_iter().map(|p| shift_code(domain, x[p[0] as usize] - x[p[1] as usize])).collect()
 }
 
+/// The code of the minimum-image shift of a pair separated by `d` (see [`PeriodicShifts`]).
 fn shift_code(domain: &Domain, d: Vec3) -> u8 {
     let shift = domain.minimum_image(d) - d;
     let l = domain.hi - domain.lo;
