@@ -45,10 +45,12 @@ def hertz_constant_exact() -> float:
 
 
 def ode_impact(meff: float, reff: float, kn: float, gamma_n: float, v: float) -> tuple[float, float]:
-    """(restitution e, contact time) of the same force law from scipy's DOP853 at rtol 1e-12:
-    against rtol 1e-13, e within 3e-12 and t_c within 3e-13 relative, a thousand times below
-    the smallest error the tests measure (e of a pair impact at t_ray/50, 2e-9); rtol 1e-10
-    was only 10-20 times below it.
+    """(restitution e, contact time) of the same force law from scipy's DOP853 at rtol 1e-13:
+    against rtol 2.3e-14 (scipy's floor), e within 1.3e-12 and t_c within 1e-13 relative
+    (pair and wall, undamped and damped, 0.1 to 10 m/s; scipy 1.17.1), over a thousand times
+    below the smallest error the tests measure (e of a pair impact at t_ray/50, 2e-9). rtol
+    1e-12 was enough with earlier scipy releases; with 1.17.1 its undamped e at 1 m/s is off by
+    1.4e-11, above the check of the references themselves (1e-11).
 
     The damping is not clipped (granrust's default, ``clip_attraction=False``): the force
     may turn attractive near the end of the contact, which ends when delta returns to 0.
@@ -67,7 +69,7 @@ def ode_impact(meff: float, reff: float, kn: float, gamma_n: float, v: float) ->
     # Start a hair inside the contact (delta = v * eps) to let the event see a sign change.
     eps = 1e-9 * t_scale
     sol = solve_ivp(rhs, (eps, 10 * t_scale), [v * eps, v], method="DOP853",
-                    rtol=1e-12, atol=1e-18 * v * t_scale, events=leave, dense_output=False)
+                    rtol=1e-13, atol=1e-18 * v * t_scale, events=leave, dense_output=False)
     assert sol.status == 1, "the ODE contact did not end"
     t_end = sol.t_events[0][0]
     v_end = sol.y_events[0][0][1]
