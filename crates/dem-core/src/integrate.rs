@@ -24,6 +24,14 @@ pub enum Fault {
     Escaped { axis: usize },
 }
 
+/// The change of a free grain's velocity and spin over a half kick, from its contact force
+/// and torque and gravity (the one formula of both kicks and of [`predict_end`], which must
+/// agree with them bit for bit).
+#[inline(always)]
+fn half_kick(f: &Vec3, t: &Vec3, inv_m: f64, inv_i: f64, gravity: &Vec3, half: f64) -> (Vec3, Vec3) {
+    ((*f * inv_m + gravity) * half, *t * (half * inv_i))
+}
+
 /// The end-of-step velocity and spin of each free grain predicted from the accelerations
 /// the first half kick is about to apply, `v + dt/2 a` twice over (for the energy tally
 /// only; a body member keeps the velocity its body gave it). Runs before [`kick_drift`],
@@ -43,8 +51,7 @@ pub fn predict_end(parts: &mut Particles, gravity: &Vec3, dt: f64) {
         .with_min_len(MIN_LEN)
         .for_each(|((((v_end, w_end), (v, w)), (f, t)), ((inv_m, inv_i), b))| {
             if *b == NO_BODY {
-                let dv = (*f * *inv_m + gravity) * half;
-                let dw = *t * (half * inv_i);
+                let (dv, dw) = half_kick(f, t, *inv_m, *inv_i, gravity, half);
                 (*v_end, *w_end) = ((*v + dv) + dv, (*w + dw) + dw);
             } else {
                 (*v_end, *w_end) = (*v, *w);
@@ -72,8 +79,7 @@ pub fn kick_drift(parts: &mut Particles, reference: &[Vec3], domain: &Domain, gr
         .with_min_len(MIN_LEN)
         .map(|((((x, (v, w)), (v_free, d)), (f, t)), ((inv_m, inv_i), (b, x0)))| {
             if *b == NO_BODY {
-                let dv = (*f * *inv_m + gravity) * half;
-                let dw = *t * (half * inv_i);
+                let (dv, dw) = half_kick(f, t, *inv_m, *inv_i, gravity, half);
                 *v += dv;
                 *w += dw;
                 if predict_free {
@@ -120,8 +126,9 @@ pub fn kick(parts: &mut Particles, gravity: &Vec3, dt: f64) -> Option<usize> {
         .with_min_len(MIN_LEN)
         .map(|(((v, w), (f, t)), ((inv_m, inv_i), b))| {
             if *b == NO_BODY {
-                *v += (*f * *inv_m + gravity) * half;
-                *w += *t * (half * inv_i);
+                let (dv, dw) = half_kick(f, t, *inv_m, *inv_i, gravity, half);
+                *v += dv;
+                *w += dw;
             }
             finite(f, t)
         })

@@ -185,8 +185,8 @@ fn pass<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: boo
     sums: &mut Sums,
     rules: Rules<'_>,
 ) -> f64 {
-    let rounds = list.pairs.len().div_ceil(CHUNK).min(ROUND);
-    buffers.chunks.resize_with(rounds, Vec::new);
+    let chunks_per_round = list.pairs.len().div_ceil(CHUNK).min(ROUND);
+    buffers.chunks.resize_with(chunks_per_round, Vec::new);
     let PairList { pairs, history, image, shifts } = list;
     let parts = &GrainView::of(parts);
     let mut dissipation = -0.0;

@@ -76,7 +76,6 @@ fn periodic_images(pairs: &[[u32; 2]], x: &[Vec3], domain: &Domain) -> Vec<u8> {
 /// The code of the minimum-image shift of a pair separated by `d` (see [`PeriodicShifts`]).
 fn shift_code(domain: &Domain, d: Vec3) -> u8 {
     let shift = domain.minimum_image(d) - d;
-    let l = domain.hi - domain.lo;
     let k = |a: usize| -> u8 {
         if shift[a] == 0.0 {
             1
@@ -86,9 +85,9 @@ fn shift_code(domain: &Domain, d: Vec3) -> u8 {
             2
         }
     };
-    let code = k(0) + 3 * k(1) + 9 * k(2);
-    debug_assert!((0..3).all(|a| shift[a] == [-l[a], 0.0, l[a]][[k(0), k(1), k(2)][a] as usize]), "inexact shift {shift:?}");
-    code
+    let l = domain.hi - domain.lo;
+    debug_assert!((0..3).all(|a| shift[a] == 0.0 || shift[a].abs() == l[a]), "inexact shift {shift:?}");
+    k(0) + 3 * k(1) + 9 * k(2)
 }
 
 /// Contact histories keyed by the tags of the two grains, so that they survive rebuilds
