@@ -9,7 +9,7 @@ use crate::state::Vec3;
 
 /// Geometry of a contact seen from body i. A wall is body j with infinite radius and mass:
 /// `reff = R_i`, `meff = m_i`, `arm_j = 0`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct ContactGeometry {
     /// Unit normal pointing from j (or the wall) to i.
     pub normal: Vec3,
@@ -59,41 +59,65 @@ pub struct ContactOutput {
     pub dissipation: f64,
 }
 
-/// Hertz–Mindlin force, thesis eq. 2.4 in the LAMMPS `gran/hertz/history` convention:
-/// `F_n = sqrt(Reff delta) (kn delta - meff gamma_n v_n) n` with the signed normal
-/// velocity `v_n = (v_i - v_j) . n` (SEED-NOTES item 1), optionally clipped at zero, plus
-/// the tangential law `T` acting at the contact point. `D` is the normal damping law
-/// (module `damping`: the thesis' `meff gamma_n sqrt(Reff delta)`, or with LAMMPS' Tsuji
-/// term).
+/// The normal force of a touching contact before any edge correction: `sqrt(Reff delta)`,
+/// its Hertz part and the total with the damping, clipped at the law's floor.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NormalForce {
+    pub poly: f64,
+    pub elastic: f64,
+    pub total: f64,
+}
+
+/// Hertz–Mindlin normal force, thesis eq. 2.4a in the LAMMPS `gran/hertz/history`
+/// convention: `F_n = sqrt(Reff delta) (kn delta - meff gamma_n v_n) n` with the signed
+/// normal velocity `v_n = (v_i - v_j) . n` (SEED-NOTES item 1), optionally clipped at zero.
+/// `D` is the normal damping law (module `damping`: the thesis' `meff gamma_n sqrt(Reff
+/// delta)`, or with LAMMPS' Tsuji term).
 ///
-/// `k` holds the half-step velocities the force pass sees, `end` the end-of-step
-/// velocities predicted from the last step's accelerations (`v + dt/2 a_prev`, for the
-/// energy tally), `vn_free` the end-of-step normal velocity predicted without the normal
-/// damping forces. Velocity Verlet evaluates forces with the half-step velocities, which
-/// makes a damped contact only first-order accurate (LAMMPS' behaviour, `implicit_dt = 0`).
-/// With `implicit_dt = dt/2` the damping acts on the end-of-step normal velocity instead
-/// (see [`normal_damping`]), which makes damped impacts second order and vanishes with the
-/// relative normal velocity, so a contact at rest carries exactly the Hertz force.
-/// `shear_dt` is the time over which the shear history grows (`dt`, or less for a contact
-/// that began inside the step, see `edge::shear_time`). The caller finishes the contact
-/// with [`close_contact`] once any edge correction is added.
+/// `k` holds the half-step velocities the force pass sees, `vn_free` the end-of-step normal
+/// velocity predicted without the normal damping forces. Velocity Verlet evaluates forces
+/// with the half-step velocities, which makes a damped contact only first-order accurate
+/// (LAMMPS' behaviour, `implicit_dt = 0`). With `implicit_dt = dt/2` the damping acts on the
+/// end-of-step normal velocity instead (see [`normal_damping`]), which makes damped impacts
+/// second order and vanishes with the relative normal velocity, so a contact at rest
+/// carries exactly the Hertz force.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-pub fn hertz_mindlin<T: Tangential, D: NormalDamping, const ENERGY: bool>(
+pub fn hertz_normal<D: NormalDamping>(
+    p: &ContactParams,
+    g: &ContactGeometry,
+    k: &Kinematics,
+    vn_free: f64,
+    history: &ContactHistory,
+    implicit_dt: f64,
+) -> NormalForce {
+    let poly = (g.reff * g.delta).sqrt();
+    let elastic = poly * p.kn * g.delta;
+    let damping = normal_damping::<D>(p, g, poly, elastic, k, vn_free, history, implicit_dt);
+    NormalForce { poly, elastic, total: (elastic + damping).max(p.normal_floor()) }
+}
+
+/// Hertz–Mindlin force of a touching contact, thesis eq. 2.4: the normal force `normal`
+/// ([`hertz_normal`]) plus the tangential law `T` acting at the contact point, on a shear
+/// history already turned into the contact's tangent plane ([`Tangential::turn`]).
+///
+/// `end` holds the end-of-step velocities predicted from the last step's accelerations
+/// (`v + dt/2 a_prev`, for the energy tally). `shear_dt` is the time over which the shear
+/// history grows (`dt`, or less for a contact that began inside the step, see
+/// `edge::shear_time`). The caller finishes the contact with [`close_contact`] once any
+/// edge correction is added. The two halves are apart so that the pair pass can take the
+/// normal forces of several pairs before their tangential ones (module `pairs`).
+#[inline(always)]
+pub fn hertz_mindlin<T: Tangential, const ENERGY: bool>(
     p: &ContactParams,
     g: &ContactGeometry,
     k: &Kinematics,
     end: &Kinematics,
-    vn_free: f64,
+    normal: NormalForce,
     history: &mut ContactHistory,
     shear_dt: f64,
-    implicit_dt: f64,
 ) -> ContactOutput {
     let n = g.normal;
-    let poly = (g.reff * g.delta).sqrt();
-    let elastic = poly * p.kn * g.delta;
-    let damping = normal_damping::<D>(p, g, poly, elastic, k, vn_free, history, implicit_dt);
-    let normal_force = (elastic + damping).max(p.normal_floor());
+    let NormalForce { poly, elastic, total: normal_force } = normal;
     let mut out =
         ContactOutput { force: n * normal_force, normal: normal_force, elastic, damping: normal_force - elastic, ..ContactOutput::default() };
     if T::ACTIVE {
@@ -116,6 +140,25 @@ pub fn hertz_mindlin<T: Tangential, D: NormalDamping, const ENERGY: bool>(
         out.torque_j = -nxf * g.arm_j;
     }
     out
+}
+
+/// A touching contact's force from the start: its history turned by `T`, then
+/// [`hertz_normal`] and [`hertz_mindlin`].
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn touching_contact<T: Tangential, D: NormalDamping, const ENERGY: bool>(
+    p: &ContactParams,
+    g: &ContactGeometry,
+    k: &Kinematics,
+    end: &Kinematics,
+    vn_free: f64,
+    history: &mut ContactHistory,
+    shear_dt: f64,
+    implicit_dt: f64,
+) -> ContactOutput {
+    T::turn(&mut history.shear, &g.normal);
+    let normal = hertz_normal::<D>(p, g, k, vn_free, history, implicit_dt);
+    hertz_mindlin::<T, ENERGY>(p, g, k, end, normal, history, shear_dt)
 }
 
 /// The normal damping force `-meff c u` (signed along the normal), `c` the damping rate of
@@ -200,7 +243,7 @@ mod tests {
     fn static_normal_force_is_hertz() {
         let k = Kinematics { v_i: Vec3::zeros(), omega_i: Vec3::zeros(), v_j: Vec3::zeros(), omega_j: Vec3::zeros() };
         let delta = 1e-5;
-        let out = hertz_mindlin::<NoFriction, ThesisDamping, false>(&steel(), &geometry(delta), &k, &k, 0.0, &mut ContactHistory::default(), 1e-5, 0.0);
+        let out = touching_contact::<NoFriction, ThesisDamping, false>(&steel(), &geometry(delta), &k, &k, 0.0, &mut ContactHistory::default(), 1e-5, 0.0);
         let expected = 153e6 * (1e-3f64).sqrt() * delta.powf(1.5);
         assert!((out.force.x - expected).abs() < 1e-12 * expected);
     }
@@ -209,7 +252,7 @@ mod tests {
     fn approaching_grains_feel_extra_repulsion() {
         let k = Kinematics { v_i: Vec3::new(-1.0, 0.0, 0.0), omega_i: Vec3::zeros(), v_j: Vec3::zeros(), omega_j: Vec3::zeros() };
         let g = geometry(1e-5);
-        let out = hertz_mindlin::<NoFriction, ThesisDamping, false>(&steel(), &g, &k, &k, 0.0, &mut ContactHistory::default(), 1e-5, 0.0);
+        let out = touching_contact::<NoFriction, ThesisDamping, false>(&steel(), &g, &k, &k, 0.0, &mut ContactHistory::default(), 1e-5, 0.0);
         let poly = (g.reff * g.delta).sqrt();
         let expected = poly * (153e6 * 1e-5 + g.meff * 3.1e4);
         assert!((out.force.x - expected).abs() < 1e-12 * expected);
@@ -222,7 +265,7 @@ mod tests {
         let delta = 2e-5;
         let g = geometry(delta);
         let mut history = ContactHistory::default();
-        let out = hertz_mindlin::<MindlinHistory, ThesisDamping, false>(&steel(), &g, &k, &k, 0.0, &mut history, 1e-5, 0.0);
+        let out = touching_contact::<MindlinHistory, ThesisDamping, false>(&steel(), &g, &k, &k, 0.0, &mut history, 1e-5, 0.0);
         let dist = 4e-3 - delta;
         let r_ij = g.normal * dist;
         let total = r_ij.cross(&out.force) + out.torque_i + out.torque_j;

@@ -8,7 +8,7 @@ mod tangential;
 
 pub use damping::{NormalDamping, ThesisDamping, TsujiDamping};
 pub use edge::{add_edge, edge_force, shear_time, Edge};
-pub use hertz::{close_contact, elastic_energy, hertz_mindlin, ContactGeometry, ContactOutput, Kinematics};
+pub use hertz::{close_contact, elastic_energy, hertz_mindlin, hertz_normal, touching_contact, ContactGeometry, ContactOutput, Kinematics, NormalForce};
 pub use pairs::{pair_forces, PairBuffers, PairContact};
 pub use tangential::{MindlinHistory, MindlinProjected, MindlinWallLegacy, NoFriction, Tangential};
 

@@ -2,8 +2,9 @@
 //! each chunk collecting only its touching pairs; the contacts are then added to the
 //! particles in pair order, whatever the chunks and the thread count, so that the sums are
 //! bitwise identical for any number of threads, without atomics. The list is taken a
-//! round of [`ROUND`] chunks at a time, evaluated and then added, so that the buffers hold
-//! at most one round's contacts whatever the number of grains.
+//! round of [`ROUND`] chunks at a time, so that the buffers hold at most two rounds'
+//! contacts whatever the number of grains: one thread adds a round's contacts while the
+//! others evaluate the next.
 //!
 //! On one thread, or for a list of one chunk, the contacts are added as they are evaluated,
 //! in the same pair order: the same sums, bitwise, without writing each contact out and
@@ -12,11 +13,11 @@
 use rayon::prelude::*;
 
 use super::{
-    add_edge, close_contact, hertz_mindlin, shear_time, ContactGeometry, ContactHistory, ContactOutput, Edge, Kinematics, NormalDamping,
-    StepRule, Tangential,
+    add_edge, close_contact, hertz_mindlin, hertz_normal, shear_time, ContactGeometry, ContactHistory, ContactOutput, Edge, Kinematics,
+    NormalDamping, NormalForce, StepRule, Tangential,
 };
 use crate::boundary::Domain;
-use crate::neighbor::PairList;
+use crate::neighbor::{PairList, PeriodicShifts};
 use crate::species::PairTable;
 use crate::state::{GrainView, Particles, Vec3};
 
@@ -28,7 +29,10 @@ const CHUNK: usize = 512;
 
 /// Chunks per round of the parallel pass. A round's buffers (about 2.5 MB on a dense bed)
 /// stay in cache between its evaluation and its sums; buffering a whole list cost 260 bytes
-/// per grain at 10^6 grains. Any value gives the same sums.
+/// per grain at 10^6 grains. Any value gives the same sums. Smaller rounds overlap more of
+/// the additions with the evaluations (all but the last round's), but cost more than they
+/// hide: on the 2600-grain settled bed (9000 listed pairs) with two threads, cutting its one
+/// round into four or six made the pair pass 20 % and 45 % slower.
 const ROUND: usize = 64;
 
 /// One touching pair: force on `i` (the force on `j` is its opposite) and both torques.
@@ -44,11 +48,12 @@ pub struct PairContact {
     pub dissipation: f64,
 }
 
-/// Scratch of the pair pass: the touching pairs of each chunk of a round, reused between
-/// rounds and steps, and the power the last pass's contacts dissipated.
+/// Scratch of the pair pass: the touching pairs of each chunk of two rounds (the one being
+/// added and the one being evaluated), reused between rounds and steps, and the power the
+/// last pass's contacts dissipated.
 #[derive(Debug, Clone, Default)]
 pub struct PairBuffers {
-    chunks: Vec<Vec<PairContact>>,
+    rounds: [Vec<Vec<PairContact>>; 2],
     dissipation: f64,
 }
 
@@ -152,31 +157,29 @@ fn serial<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: b
     let parts = GrainView::of(parts);
     // -0.0 starts the sum as `Iterator::sum` does, so that both passes give the same bits.
     let mut dissipation = -0.0;
-    let mut add = |contact: Option<PairContact>| {
-        if let Some(c) = contact {
-            sums.add::<T, DAMPING>(&c);
-            dissipation += c.dissipation;
-        }
-    };
-    if PERIODIC {
-        for ((pair, history), &code) in pairs.iter().zip(history.iter_mut()).zip(image.iter()) {
-            add(evaluate::<T, D, ENERGY, true, EDGE>(&parts, table, pair, shifts.get(code), history, rules));
-        }
-    } else {
-        for (pair, history) in pairs.iter().zip(history.iter_mut()) {
-            add(evaluate::<T, D, ENERGY, false, EDGE>(&parts, table, pair, &Vec3::zeros(), history, rules));
-        }
-    }
+    let listed = Listed { pairs, codes: image, shifts };
+    evaluate::<T, D, ENERGY, PERIODIC, EDGE>(&parts, table, listed, history, rules, |c| {
+        sums.add::<T, DAMPING>(&c);
+        dissipation += c.dissipation;
+    });
     dissipation
 }
 
 /// The contact-point arm factor, the step's rules and the edge correction's reach.
 type Rules<'a> = (f64, &'a StepRule, f64);
 
+/// A run of listed pairs and their periodic shift codes (empty when nothing is periodic).
+#[derive(Clone, Copy)]
+struct Listed<'a> {
+    pairs: &'a [[u32; 2]],
+    codes: &'a [u8],
+    shifts: &'a PeriodicShifts,
+}
 
-/// The parallel pass, round by round: each round's chunks are evaluated in parallel, then
-/// their contacts added in pair order (as [`serial`] adds them); returns the power the
-/// contacts dissipate.
+/// The parallel pass, round by round: each round's chunks are evaluated in parallel, and
+/// their contacts added in pair order (as [`serial`] adds them) while the next round is
+/// evaluated, so that one thread's additions overlap the others' evaluations; returns the
+/// power the contacts dissipate.
 fn pass<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: bool, const EDGE: bool, const DAMPING: bool>(
     parts: &Particles,
     table: &PairTable,
@@ -186,47 +189,118 @@ fn pass<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: boo
     rules: Rules<'_>,
 ) -> f64 {
     let chunks_per_round = list.pairs.len().div_ceil(CHUNK).min(ROUND);
-    buffers.chunks.resize_with(chunks_per_round, Vec::new);
+    for buffer in &mut buffers.rounds {
+        buffer.resize_with(chunks_per_round, Vec::new);
+    }
+    let round = CHUNK * ROUND;
     let PairList { pairs, history, image, shifts } = list;
     let parts = &GrainView::of(parts);
+    let evaluate_round = |start: usize, pairs: &[[u32; 2]], history: &mut [ContactHistory], out: &mut [Vec<PairContact>]| {
+        let codes: &[u8] = if PERIODIC { &image[start..start + pairs.len()] } else { &[] };
+        let work = pairs.par_chunks(CHUNK).zip(history.par_chunks_mut(CHUNK)).zip(out.par_iter_mut()).enumerate();
+        work.for_each(|(c, ((pairs, histories), out))| {
+            out.clear();
+            let codes = if PERIODIC { &codes[c * CHUNK..c * CHUNK + pairs.len()] } else { codes };
+            let listed = Listed { pairs, codes, shifts };
+            evaluate::<T, D, ENERGY, PERIODIC, EDGE>(parts, table, listed, histories, rules, |contact| out.push(contact));
+        });
+        pairs.len().div_ceil(CHUNK)
+    };
     let mut dissipation = -0.0;
-    let round = CHUNK * ROUND;
-    for (start, (pairs, history)) in pairs.chunks(round).zip(history.chunks_mut(round)).enumerate() {
-        let work = pairs.par_chunks(CHUNK).zip(history.par_chunks_mut(CHUNK)).zip(buffers.chunks.par_iter_mut());
-        if PERIODIC {
-            let codes = &image[start * round..(start * round + pairs.len())];
-            work.zip(codes.par_chunks(CHUNK)).for_each(|(((pairs, histories), out), codes)| {
-                out.clear();
-                for ((pair, history), &code) in pairs.iter().zip(histories.iter_mut()).zip(codes) {
-                    out.extend(evaluate::<T, D, ENERGY, true, EDGE>(parts, table, pair, shifts.get(code), history, rules));
-                }
-            });
-        } else {
-            work.for_each(|((pairs, histories), out)| {
-                out.clear();
-                for (pair, history) in pairs.iter().zip(histories.iter_mut()) {
-                    out.extend(evaluate::<T, D, ENERGY, false, EDGE>(parts, table, pair, &Vec3::zeros(), history, rules));
-                }
-            });
-        }
-        let chunks = pairs.len().div_ceil(CHUNK);
-        for c in buffers.chunks[..chunks].iter().flatten() {
+    let mut add_round = |out: &[Vec<PairContact>]| {
+        for c in out.iter().flatten() {
             sums.add::<T, DAMPING>(c);
             dissipation += c.dissipation;
         }
+    };
+    let [ready, next] = &mut buffers.rounds;
+    let mut rounds = pairs.chunks(round).zip(history.chunks_mut(round)).enumerate();
+    let Some((_, (first_pairs, first_history))) = rounds.next() else {
+        return dissipation;
+    };
+    let mut ready_chunks = evaluate_round(0, first_pairs, first_history, ready);
+    for (r, (pairs, history)) in rounds {
+        let (_, chunks) = rayon::join(|| add_round(&ready[..ready_chunks]), || evaluate_round(r * round, pairs, history, next));
+        std::mem::swap(ready, next);
+        ready_chunks = chunks;
     }
+    add_round(&ready[..ready_chunks]);
     dissipation
 }
 
+/// Listed pairs screened at a time before their contacts are evaluated.
+const BATCH: usize = 32;
+
+/// A listed pair within reach of a contact (touching, or with `EDGE` near enough to have
+/// parted in the step): its index in the run, the vector between the centres and their
+/// distance squared, the radii, and whether it touches now and touched at the last step.
+#[derive(Debug, Clone, Copy, Default)]
+struct Candidate {
+    k: u32,
+    d: Vec3,
+    dist2: f64,
+    radii: [f64; 2],
+    touching: bool,
+    touched: bool,
+}
+
+/// The contacts of a run of listed pairs, handed to `emit` in pair order. The pairs are
+/// taken a batch at a time: screened first (the separated ones only have their history
+/// cleared), then the geometry of the batch's candidates, then the normal forces of those
+/// that touch (with their shear histories turned), then the rest of each contact. The
+/// square roots and divisions of the first stages do not depend on each other from pair to
+/// pair, so the processor overlaps them instead of waiting for each in turn, as it must
+/// within one contact (measured: see benches/README.md). Every contact's arithmetic is the
+/// same as in one pass, in the same order.
 #[inline(always)]
 fn evaluate<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: bool, const EDGE: bool>(
     p: &GrainView<'_>,
     table: &PairTable,
+    listed: Listed<'_>,
+    histories: &mut [ContactHistory],
+    rules: Rules<'_>,
+    mut emit: impl FnMut(PairContact),
+) {
+    let mut candidates = [Candidate::default(); BATCH];
+    let mut geometry = [ContactGeometry::default(); BATCH];
+    let mut normals = [NormalForce::default(); BATCH];
+    for (start, pairs) in listed.pairs.chunks(BATCH).enumerate() {
+        let first = start * BATCH;
+        let histories = &mut histories[first..first + pairs.len()];
+        let mut found = 0;
+        for (k, (pair, history)) in pairs.iter().zip(histories.iter_mut()).enumerate() {
+            let shift = if PERIODIC { *listed.shifts.get(listed.codes[first + k]) } else { Vec3::zeros() };
+            if let Some(c) = screen::<PERIODIC, EDGE>(p, pair, &shift, history, rules.2) {
+                candidates[found] = Candidate { k: k as u32, ..c };
+                found += 1;
+            }
+        }
+        for (c, g) in candidates[..found].iter().zip(geometry.iter_mut()) {
+            *g = contact_geometry(p, &pairs[c.k as usize], c, rules.0);
+        }
+        for ((c, g), normal) in candidates[..found].iter().zip(&geometry).zip(normals.iter_mut()) {
+            if c.touching {
+                let history = &mut histories[c.k as usize];
+                *normal = normal_force::<T, D>(p, table, &pairs[c.k as usize], g, history, rules.1);
+            }
+        }
+        for ((c, g), normal) in candidates[..found].iter().zip(&geometry).zip(&normals) {
+            let pair = &pairs[c.k as usize];
+            emit_contact::<T, D, ENERGY, EDGE>(p, table, pair, c, g, *normal, &mut histories[c.k as usize], rules, &mut emit);
+        }
+    }
+}
+
+/// Whether a listed pair is within reach of a contact; a separated pair's history ends
+/// (written only if there was one).
+#[inline(always)]
+fn screen<const PERIODIC: bool, const EDGE: bool>(
+    p: &GrainView<'_>,
     pair: &[u32; 2],
     shift: &Vec3,
     history: &mut ContactHistory,
-    (arm_factor, rule, reach): Rules<'_>,
-) -> Option<PairContact> {
+    reach: f64,
+) -> Option<Candidate> {
     let (i, j) = (pair[0] as usize, pair[1] as usize);
     let d = if PERIODIC { p.position[i] - p.position[j] + shift } else { p.position[i] - p.position[j] };
     let dist2 = d.norm_squared();
@@ -237,32 +311,76 @@ fn evaluate<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC:
     if !touching {
         let near = sum + reach;
         if !EDGE || dist2 >= near * near {
-            // Separated: the contact's history ends (written only if there was one).
             if touched {
                 *history = ContactHistory::default();
             }
             return None;
         }
     }
-    let dist = dist2.sqrt();
+    Some(Candidate { k: 0, d, dist2, radii: [ri, rj], touching, touched })
+}
+
+/// The contact geometry of a candidate pair.
+#[inline(always)]
+fn contact_geometry(p: &GrainView<'_>, pair: &[u32; 2], c: &Candidate, arm_factor: f64) -> ContactGeometry {
+    let (i, j) = (pair[0] as usize, pair[1] as usize);
+    let [ri, rj] = c.radii;
+    let sum = ri + rj;
+    let dist = c.dist2.sqrt();
     let delta = sum - dist;
     let (mi, mj) = (p.mass[i], p.mass[j]);
-    let geometry = ContactGeometry {
-        normal: d / dist,
+    ContactGeometry {
+        normal: c.d / dist,
         delta,
         reff: ri * rj / sum,
         meff: mi * mj / (mi + mj),
         arm_i: ri - arm_factor * delta,
         arm_j: rj - arm_factor * delta,
-    };
+    }
+}
+
+/// The normal force of a touching candidate pair, its shear history turned by `T` first.
+#[inline(always)]
+fn normal_force<T: Tangential, D: NormalDamping>(
+    p: &GrainView<'_>,
+    table: &PairTable,
+    pair: &[u32; 2],
+    geometry: &ContactGeometry,
+    history: &mut ContactHistory,
+    rule: &StepRule,
+) -> NormalForce {
+    let (i, j) = (pair[0] as usize, pair[1] as usize);
+    T::turn(&mut history.shear, &geometry.normal);
+    let kin = Kinematics { v_i: p.velocity[i], omega_i: p.omega[i], v_j: p.velocity[j], omega_j: p.omega[j] };
+    let params = table.get(p.species[i] as usize, p.species[j] as usize);
+    let vn_free = if rule.implicit_dt > 0.0 { (p.velocity_free[i] - p.velocity_free[j]).dot(&geometry.normal) } else { 0.0 };
+    hertz_normal::<D>(params, geometry, &kin, vn_free, history, rule.implicit_dt)
+}
+
+/// The contact of a candidate pair, if it exerts a force, handed to `emit`; `normal` is
+/// its normal force if it touches ([`normal_force`]).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn emit_contact<T: Tangential, D: NormalDamping, const ENERGY: bool, const EDGE: bool>(
+    p: &GrainView<'_>,
+    table: &PairTable,
+    pair: &[u32; 2],
+    c: &Candidate,
+    geometry: &ContactGeometry,
+    normal: NormalForce,
+    history: &mut ContactHistory,
+    (_, rule, _): Rules<'_>,
+    emit: &mut impl FnMut(PairContact),
+) {
+    let (i, j) = (pair[0] as usize, pair[1] as usize);
+    let (touching, delta) = (c.touching, geometry.delta);
     let kin = Kinematics { v_i: p.velocity[i], omega_i: p.omega[i], v_j: p.velocity[j], omega_j: p.omega[j] };
     let end = end_kinematics::<ENERGY>(p, i, j, &kin);
     let params = table.get(p.species[i] as usize, p.species[j] as usize);
-    let edge = Edge { delta, vn: if EDGE { (kin.v_i - kin.v_j).dot(&geometry.normal) } else { 0.0 }, touched, dt: rule.dt };
+    let edge = Edge { delta, vn: if EDGE { (kin.v_i - kin.v_j).dot(&geometry.normal) } else { 0.0 }, touched: c.touched, dt: rule.dt };
     let mut out = if touching {
         let shear_dt = if EDGE { shear_time(edge) } else { rule.dt };
-        let vn_free = if rule.implicit_dt > 0.0 { (p.velocity_free[i] - p.velocity_free[j]).dot(&geometry.normal) } else { 0.0 };
-        hertz_mindlin::<T, D, ENERGY>(params, &geometry, &kin, &end, vn_free, history, shear_dt, rule.implicit_dt)
+        hertz_mindlin::<T, ENERGY>(params, geometry, &kin, &end, normal, history, shear_dt)
     } else {
         ContactOutput::default()
     };
@@ -274,17 +392,17 @@ fn evaluate<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC:
         // Only the release correction acted: the contact has ended.
         *history = ContactHistory::default();
         if out.force == Vec3::zeros() {
-            return None;
+            return;
         }
     }
-    Some(PairContact {
+    emit(PairContact {
         i: pair[0],
         j: pair[1],
         force: out.force,
         torque: [out.torque_i, out.torque_j],
         damping: geometry.normal * out.damping,
         dissipation: out.dissipation,
-    })
+    });
 }
 
 /// The end-of-step velocities of a pair predicted by the kick, read only for the energy

@@ -21,6 +21,11 @@ pub trait Tangential: Copy + Send + Sync + 'static {
         normal_force: f64,
         dt: f64,
     ) -> Vec3;
+
+    /// Turn the shear history into the tangent plane of the contact's current normal, before
+    /// [`Tangential::force`] (nothing for the laws that project it there themselves).
+    #[inline(always)]
+    fn turn(_shear: &mut Vec3, _normal: &Vec3) {}
 }
 
 /// No tangential interaction (frictionless contacts, the quasi-2D side walls).
@@ -42,8 +47,8 @@ impl Tangential for NoFriction {
 /// cap acts the spring is reset so that spring + damping equal the capped force.
 ///
 /// The shear displacement `s` is first turned into the current tangent plane keeping
-/// its length (LAMMPS' legacy style only projects it, which shortens it by a second-order
-/// amount as the contact rolls), then incremented by `v_t dt`.
+/// its length ([`Tangential::turn`]; LAMMPS' legacy style only projects it, which shortens
+/// it by a second-order amount as the contact rolls), then incremented by `v_t dt`.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct MindlinHistory;
 
@@ -51,17 +56,21 @@ impl Tangential for MindlinHistory {
     const ACTIVE: bool = true;
 
     #[inline(always)]
+    fn turn(shear: &mut Vec3, normal: &Vec3) {
+        rotate_into_tangent_plane(shear, normal);
+    }
+
+    #[inline(always)]
     fn force(
         p: &ContactParams,
         shear: &mut Vec3,
-        normal: &Vec3,
+        _normal: &Vec3,
         vt: &Vec3,
         poly: f64,
         meff: f64,
         normal_force: f64,
         dt: f64,
     ) -> Vec3 {
-        rotate_into_tangent_plane(shear, normal);
         *shear += vt * dt;
         coulomb_cap(p, shear, vt, poly, meff, normal_force, 1.0)
     }

@@ -5,4 +5,4 @@ mod cell_list;
 mod verlet;
 
 pub use cell_list::CellGrid;
-pub use verlet::{HistoryMemory, PairList};
+pub use verlet::{HistoryMemory, PairList, PeriodicShifts};

@@ -5,7 +5,7 @@ use rayon::prelude::*;
 
 use super::{Mesh, Shape, Surface, Wall};
 use crate::contact::{
-    add_edge, close_contact, hertz_mindlin, shear_time, ContactGeometry, ContactHistory, ContactOutput, Edge, Kinematics, MindlinHistory,
+    add_edge, close_contact, shear_time, touching_contact, ContactGeometry, ContactHistory, ContactOutput, Edge, Kinematics, MindlinHistory,
     MindlinWallLegacy, NoFriction, NormalDamping, StepRule, Tangential, ThesisDamping, TsujiDamping,
 };
 use crate::state::{GrainView, Particles, Vec3};
@@ -248,7 +248,7 @@ fn grain_contact<T: Tangential, D: NormalDamping, const ENERGY: bool, const EDGE
         let geometry = ContactGeometry { normal, delta, reff: r, meff: mass, arm_i, arm_j: 0.0 };
         let shear_dt = if EDGE { shear_time(edge) } else { rule.dt };
         let vn_free = (free - wall_velocity).dot(&normal);
-        hertz_mindlin::<T, D, ENERGY>(&wall.params, &geometry, &kin, &end, vn_free, history, shear_dt, rule.implicit_dt)
+        touching_contact::<T, D, ENERGY>(&wall.params, &geometry, &kin, &end, vn_free, history, shear_dt, rule.implicit_dt)
     } else {
         ContactOutput::default()
     };
