@@ -55,8 +55,11 @@ fn cache(values: &mut [f64], passes: usize) -> f64 {
     sum
 }
 
+/// One half of a loop's work, by index (0 or 1).
+type Work<'a> = dyn Fn(usize) -> f64 + Sync + 'a;
+
 /// Best and worst of seven timings of `work(half)` for both halves, on one thread and on two.
-fn timings(pool: &rayon::ThreadPool, work: &(dyn Fn(usize) -> f64 + Sync)) -> [(f64, f64); 2] {
+fn timings(pool: &rayon::ThreadPool, work: &Work<'_>) -> [(f64, f64); 2] {
     let time = |f: &dyn Fn() -> f64| {
         (0..7).fold((f64::INFINITY, 0.0f64), |(best, worst), _| {
             let start = Instant::now();
@@ -76,7 +79,7 @@ fn timings(pool: &rayon::ThreadPool, work: &(dyn Fn(usize) -> f64 + Sync)) -> [(
 fn main() {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("a pool of two threads");
     let halves: Vec<std::sync::Mutex<Vec<f64>>> = (0..2).map(|_| std::sync::Mutex::new(vec![0.0; 1 << 17])).collect();
-    let loops: [(&str, Box<dyn Fn(usize) -> f64 + Sync>); 3] = [
+    let loops: [(&str, Box<Work<'_>>); 3] = [
         ("latency", Box::new(|half| latency(20_000_000, half as f64))),
         ("throughput", Box::new(|half| throughput(20_000_000, half as f64))),
         ("cache", Box::new(|half| cache(&mut halves[half].lock().unwrap(), 200))),

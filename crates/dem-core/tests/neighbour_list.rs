@@ -40,8 +40,11 @@ fn packing() -> (System, Vec<f64>) {
     (system, radius)
 }
 
+/// Pairs of grains by tag, each as (smaller, larger).
+type TagPairs = BTreeSet<(u32, u32)>;
+
 /// (pairs of the list, pairs of the brute-force search), both as ordered tag pairs.
-fn both_lists(system: &System, radius_by_tag: &[f64]) -> (BTreeSet<(u32, u32)>, BTreeSet<(u32, u32)>) {
+fn both_lists(system: &System, radius_by_tag: &[f64]) -> (TagPairs, TagPairs) {
     let snap = system.snapshot();
     let tag = &snap.tag;
     let ordered = |a: u32, b: u32| (a.min(b), a.max(b));

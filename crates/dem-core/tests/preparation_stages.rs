@@ -125,7 +125,7 @@ fn contact_histories_survive_every_change_and_the_energy_balance_starts_afresh()
 }
 
 fn domain(s: &System) -> Domain {
-    s.domain().clone()
+    *s.domain()
 }
 
 fn before_hi(s: &System) -> Vec3 {
