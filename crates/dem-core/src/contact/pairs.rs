@@ -270,8 +270,8 @@ fn evaluate<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC:
         let mut found = 0;
         for (k, (pair, history)) in pairs.iter().zip(histories.iter_mut()).enumerate() {
             let shift = if PERIODIC { *listed.shifts.get(listed.codes[first + k]) } else { Vec3::zeros() };
-            if let Some(c) = screen::<PERIODIC, EDGE>(p, pair, &shift, history, rules.2) {
-                candidates[found] = Candidate { k: k as u32, ..c };
+            if let Some(c) = screen::<PERIODIC, EDGE>(p, k, pair, &shift, history, rules.2) {
+                candidates[found] = c;
                 found += 1;
             }
         }
@@ -291,11 +291,12 @@ fn evaluate<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC:
     }
 }
 
-/// Whether a listed pair is within reach of a contact; a separated pair's history ends
-/// (written only if there was one).
+/// Whether the `k`-th pair of a batch is within reach of a contact; a separated pair's
+/// history ends (written only if there was one).
 #[inline(always)]
 fn screen<const PERIODIC: bool, const EDGE: bool>(
     p: &GrainView<'_>,
+    k: usize,
     pair: &[u32; 2],
     shift: &Vec3,
     history: &mut ContactHistory,
@@ -317,7 +318,7 @@ fn screen<const PERIODIC: bool, const EDGE: bool>(
             return None;
         }
     }
-    Some(Candidate { k: 0, d, dist2, radii: [ri, rj], touching, touched })
+    Some(Candidate { k: k as u32, d, dist2, radii: [ri, rj], touching, touched })
 }
 
 /// The contact geometry of a candidate pair.
@@ -351,7 +352,7 @@ fn normal_force<T: Tangential, D: NormalDamping>(
 ) -> NormalForce {
     let (i, j) = (pair[0] as usize, pair[1] as usize);
     T::turn(&mut history.shear, &geometry.normal);
-    let kin = Kinematics { v_i: p.velocity[i], omega_i: p.omega[i], v_j: p.velocity[j], omega_j: p.omega[j] };
+    let kin = pair_kinematics(p, i, j);
     let params = table.get(p.species[i] as usize, p.species[j] as usize);
     let vn_free = if rule.implicit_dt > 0.0 { (p.velocity_free[i] - p.velocity_free[j]).dot(&geometry.normal) } else { 0.0 };
     hertz_normal::<D>(params, geometry, &kin, vn_free, history, rule.implicit_dt)
@@ -374,7 +375,7 @@ fn emit_contact<T: Tangential, D: NormalDamping, const ENERGY: bool, const EDGE:
 ) {
     let (i, j) = (pair[0] as usize, pair[1] as usize);
     let (touching, delta) = (c.touching, geometry.delta);
-    let kin = Kinematics { v_i: p.velocity[i], omega_i: p.omega[i], v_j: p.velocity[j], omega_j: p.omega[j] };
+    let kin = pair_kinematics(p, i, j);
     let end = end_kinematics::<ENERGY>(p, i, j, &kin);
     let params = table.get(p.species[i] as usize, p.species[j] as usize);
     let edge = Edge { delta, vn: if EDGE { (kin.v_i - kin.v_j).dot(&geometry.normal) } else { 0.0 }, touched: c.touched, dt: rule.dt };
@@ -403,6 +404,12 @@ fn emit_contact<T: Tangential, D: NormalDamping, const ENERGY: bool, const EDGE:
         damping: geometry.normal * out.damping,
         dissipation: out.dissipation,
     });
+}
+
+/// The half-step velocities of a pair, as the force pass sees them.
+#[inline(always)]
+fn pair_kinematics(p: &GrainView<'_>, i: usize, j: usize) -> Kinematics {
+    Kinematics { v_i: p.velocity[i], omega_i: p.omega[i], v_j: p.velocity[j], omega_j: p.omega[j] }
 }
 
 /// The end-of-step velocities of a pair predicted by the kick, read only for the energy
