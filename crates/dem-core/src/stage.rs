@@ -14,7 +14,7 @@ use crate::observe::trackers_impl::EnergyTracker;
 use crate::observe::{Trackers, Tracking};
 use crate::state::Vec3;
 use crate::system::{check_domain, stability_bound, System};
-use crate::wall::{Drive, MeshGaps, Shape, Wall};
+use crate::wall::{Drive, Shape, Wall, WallGaps};
 
 impl System {
     /// Switch the container's drive: `drive` moves the walls flagged in `driven` (one flag
@@ -89,7 +89,7 @@ impl System {
         let n = self.parts.len();
         self.wall_history.push(wall.shape.new_histories(n));
         self.walls.push(wall);
-        self.wall_gaps.push(MeshGaps::default());
+        self.wall_gaps.push(WallGaps::default());
         self.wall_record.push(Vec::new());
         self.wall_dissipation.push(Vec::new());
         self.recorded.push(recorded);

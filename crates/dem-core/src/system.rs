@@ -17,7 +17,7 @@ use crate::state::{Particles, Vec3, NO_BODY};
 use crate::body::{Clump, ClumpSpec, Lid};
 use crate::observe::{Trackers, Tracking};
 use crate::observe::trackers_impl::{CollectiveTracker, EnergyTracker};
-use crate::wall::{permute_histories, wall_forces, Drive, MeshGaps, Shape, Wall, WallRecord};
+use crate::wall::{permute_histories, wall_forces, Drive, Shape, Wall, WallGaps, WallRecord};
 
 /// When the Verlet list is rebuilt.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -103,8 +103,9 @@ pub struct System {
     pub(crate) drive_now: (Vec3, Vec3),
     /// Contact history of each wall with each particle, `wall_history[w][slot]`.
     pub(crate) wall_history: Vec<Vec<ContactHistory>>,
-    /// Grain gaps to each mesh wall at the last neighbour build (unused for other shapes).
-    pub(crate) wall_gaps: Vec<MeshGaps>,
+    /// Grain gaps to each wall at the last neighbour build, so that its pass skips the grains
+    /// out of its reach.
+    pub(crate) wall_gaps: Vec<WallGaps>,
     /// Walls whose force on each grain is written every step (lid, wall_force, energy).
     pub(crate) recorded: Vec<bool>,
     /// Per wall and slot: normal and tangential force on the grain, dissipated energy.
@@ -190,7 +191,7 @@ impl System {
         let mut system = Self {
             grid: CellGrid::new(&cfg.domain, range, n),
             wall_history: cfg.walls.iter().map(|w| w.shape.new_histories(n)).collect(),
-            wall_gaps: vec![MeshGaps::default(); cfg.walls.len()],
+            wall_gaps: vec![WallGaps::default(); cfg.walls.len()],
             wall_record: vec![Vec::new(); cfg.walls.len()],
             wall_dissipation: vec![Vec::new(); cfg.walls.len()],
             recorded,

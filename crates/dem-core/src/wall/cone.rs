@@ -73,6 +73,14 @@ impl Cone {
         }
     }
 
+    /// Signed distance of `x` from the near generator of its meridian plane, positive above
+    /// the surface: no farther than any of the four contacts' feet (the opposite and side
+    /// generators and the apex are at least `d.z cos` away, `d = x - apex`).
+    pub fn distance(&self, x: &Vec3) -> f64 {
+        let d = x - self.apex;
+        d.z * self.cos - d.x.hypot(d.y) * self.sin
+    }
+
     /// The contact on the opposite generator of the grain's meridian plane, if the sphere
     /// reaches it: unit normal and overlap, as [`Surface::contact`]. Its foot is where the
     /// normal through the centre meets that generator, or the apex if that line meets it

@@ -10,6 +10,13 @@ pub struct Cylinder {
     pub radius: f64,
 }
 
+impl Cylinder {
+    /// Distance of `x` from the surface, positive inside.
+    pub fn distance(&self, x: &Vec3) -> f64 {
+        self.radius - (x.x - self.axis[0]).hypot(x.y - self.axis[1])
+    }
+}
+
 impl Surface for Cylinder {
     #[inline(always)]
     fn contact(&self, centre: &Vec3, r: f64) -> Option<(Vec3, f64)> {

@@ -12,7 +12,7 @@ pub use cone::Cone;
 pub use cylinder::Cylinder;
 pub use mesh::Mesh;
 pub use motion::{Drive, NoiseDrive};
-pub use pass::{wall_forces, MeshGaps, WallRecord};
+pub use pass::{wall_forces, WallGaps, WallRecord};
 pub use plane::Plane;
 
 use crate::contact::ContactHistory;
@@ -74,6 +74,20 @@ impl Shape {
                 })
             }
             _ => [self.contact(centre, radius), None, None, None],
+        }
+    }
+
+    /// A lower bound of how far a sphere of radius `radius` at `centre` is from touching the
+    /// shape (negative: it may touch), for every contact the shape can make. It changes by
+    /// at most as much as the centre or the shape moves (the distance to a surface is
+    /// 1-Lipschitz), which lets the wall pass skip the grains that cannot reach the wall
+    /// until the next neighbour build (`WallGaps`).
+    pub fn gap(&self, centre: &Vec3, radius: f64) -> f64 {
+        match self {
+            Shape::Plane(s) => s.distance(centre) - radius,
+            Shape::Cylinder(s) => s.distance(centre) - radius,
+            Shape::Cone(s) => s.distance(centre) - radius,
+            Shape::Mesh(s) => s.distance(centre) - radius,
         }
     }
 

@@ -24,18 +24,33 @@ pub struct WallRecord<'a> {
     pub energy: bool,
 }
 
-/// What a mesh wall keeps per grain from the last neighbour build, when its mesh query is
-/// the costly part of the step. Grains move less than a skin between builds, so a grain
-/// whose gap then exceeded the skin plus the wall's travel since cannot touch the wall now
-/// and skips the query; a grain that was near keeps the triangles within `2 skin` of it,
-/// which hold every triangle it can touch while the wall has moved less than a skin.
+/// What a wall keeps per grain from the last neighbour build, so that its pass looks only
+/// at the grains that can reach it. Grains move less than a skin between builds (the list
+/// is rebuilt at half a skin), and the distance to a surface changes by at most as much as
+/// the grain or the wall moves, so a grain whose gap then ([`Shape::gap`]) exceeded the skin
+/// plus the wall's travel since and the edge correction's reach cannot be within reach of
+/// the wall now, and the pass skips it. A mesh also keeps, for each grain that was near, the
+/// triangles within `2 skin` of it, which hold every triangle it can touch while the wall
+/// has moved less than a skin.
+///
+/// The travel and reach that bound the skip are the largest since the gaps were taken, so
+/// a grain once near stays near until the next build: a skipped grain has been skipped at
+/// every pass since the first one, which ended any history it had (as the full pass would
+/// have, finding it out of reach). Every contact is thus evaluated exactly as without the
+/// cache.
 #[derive(Debug, Clone, Default)]
-pub struct MeshGaps {
-    /// Distance from each grain's centre to the mesh, minus its radius (internal slots).
+pub struct WallGaps {
+    /// Distance from each grain to the wall when taken, minus its radius (internal slots).
     gap: Vec<f64>,
     /// The wall's displacement when the gaps were taken.
     offset: Vec3,
-    /// Candidate triangles of grain `i`: `candidates[start[i]..start[i + 1]]`.
+    /// The largest distance the wall has moved since, and the largest edge reach.
+    travel: f64,
+    reach: f64,
+    /// Whether the next pass is the first since the gaps were taken (it ends the skipped
+    /// grains' histories).
+    first: bool,
+    /// Candidate triangles of grain `i` of a mesh: `candidates[start[i]..start[i + 1]]`.
     start: Vec<u32>,
     candidates: Vec<u32>,
     /// How far beyond a grain's radius its candidates reach.
@@ -44,47 +59,65 @@ pub struct MeshGaps {
     valid: bool,
 }
 
-impl MeshGaps {
+impl WallGaps {
     /// Forget the gaps (after a re-sort or a restore).
     pub fn invalidate(&mut self) {
         self.valid = false;
     }
 
-    /// Take the gaps and candidates now, if they are not valid.
-    pub fn refresh(&mut self, mesh: &Mesh, offset: Vec3, parts: &Particles, skin: f64) {
-        if self.valid {
+    /// Take the gaps (and a mesh's candidates) now, if they are not valid.
+    fn refresh(&mut self, shape: &Shape, offset: Vec3, parts: &Particles, skin: f64) {
+        if self.valid && self.gap.len() == parts.len() {
             return;
         }
         let range = 2.0 * skin;
-        let near: Vec<(f64, Vec<u32>)> = parts
-            .position
-            .par_iter()
-            .zip(parts.radius.par_iter())
-            .map(|(x, r)| {
-                let centre = x - offset;
-                let gap = mesh.distance(&centre) - r;
-                (gap, if gap <= range { mesh.triangles_near(&centre, r + range) } else { Vec::new() })
-            })
-            .collect();
-        self.gap = near.iter().map(|(g, _)| *g).collect();
-        self.start = std::iter::once(0).chain(near.iter().scan(0u32, |end, (_, c)| {
-            *end += c.len() as u32;
-            Some(*end)
-        })).collect();
-        self.candidates = near.into_iter().flat_map(|(_, c)| c).collect();
-        (self.offset, self.range, self.valid) = (offset, range, true);
+        let grains = parts.position.par_iter().zip(parts.radius.par_iter()).map(|(x, r)| (x - offset, *r));
+        if let Shape::Mesh(mesh) = shape {
+            let near: Vec<(f64, Vec<u32>)> = grains
+                .map(|(centre, r)| {
+                    let gap = shape.gap(&centre, r);
+                    (gap, if gap <= range { mesh.triangles_near(&centre, r + range) } else { Vec::new() })
+                })
+                .collect();
+            self.gap = near.iter().map(|(g, _)| *g).collect();
+            self.start = std::iter::once(0).chain(near.iter().scan(0u32, |end, (_, c)| {
+                *end += c.len() as u32;
+                Some(*end)
+            })).collect();
+            self.candidates = near.into_iter().flat_map(|(_, c)| c).collect();
+        } else {
+            self.gap = grains.map(|(centre, r)| shape.gap(&centre, r)).collect();
+        }
+        (self.offset, self.range, self.travel, self.reach, self.first, self.valid) = (offset, range, 0.0, 0.0, true, true);
     }
 
-    /// The gaps, and the largest of them that can have closed since they were taken.
-    fn bound(&self, offset: Vec3, skin: f64) -> (&[f64], f64) {
-        (&self.gap, skin + (offset - self.offset).norm())
+    /// Record the wall's displacement `offset` and the edge correction's `reach` at this
+    /// pass; returns whether it is the first since the gaps were taken.
+    fn advance(&mut self, offset: Vec3, reach: f64) -> bool {
+        self.travel = self.travel.max((offset - self.offset).norm());
+        self.reach = self.reach.max(reach);
+        std::mem::take(&mut self.first)
     }
+
+    /// The grains the pass skips (after [`WallGaps::advance`]).
+    fn bound(&self, skin: f64, end_histories: bool) -> Reach<'_> {
+        Reach { gap: &self.gap, slack: skin + self.travel + self.reach, end_histories }
+    }
+}
+
+/// Which grains a pass skips: those whose cached gap exceeds `slack`; on the first pass
+/// since the gaps were taken their histories end.
+#[derive(Clone, Copy)]
+struct Reach<'a> {
+    gap: &'a [f64],
+    slack: f64,
+    end_histories: bool,
 }
 
 /// A mesh seen through the candidate triangles of each grain.
 struct NearMesh<'a> {
     mesh: &'a Mesh,
-    gaps: &'a MeshGaps,
+    gaps: &'a WallGaps,
 }
 
 impl Surface for NearMesh<'_> {
@@ -102,9 +135,10 @@ impl Surface for NearMesh<'_> {
 /// Add the forces and torques of `wall` to every particle it touches, updating the
 /// per-particle contact histories of this wall (`history[i]` for internal slot `i`).
 /// `motion` is the wall's displacement from rest and velocity now. With `record`, the
-/// force on each grain and the dissipated energy are written there. A mesh wall uses (and
-/// refreshes) its per-grain cache `gaps`; `skin` bounds how far a grain has moved since the
-/// cache was taken (the neighbour list is rebuilt at half a skin).
+/// force on each grain and the dissipated energy are written there. The pass uses (and
+/// refreshes) the wall's per-grain cache `gaps` ([`WallGaps`]); `skin` bounds how far a
+/// grain has moved since the cache was taken (the neighbour list is rebuilt at half a
+/// skin).
 pub fn wall_forces(
     wall: &Wall,
     motion: (Vec3, Vec3),
@@ -112,23 +146,20 @@ pub fn wall_forces(
     history: &mut [ContactHistory],
     record: Option<WallRecord<'_>>,
     rule: &StepRule,
-    (gaps, skin): (&mut MeshGaps, f64),
+    (gaps, skin): (&mut WallGaps, f64),
 ) {
     let friction = wall.has_friction();
     // The wall's own speed adds to how far a grain and the surface can part in a step.
     let reach = rule.edge_reach.map(|r| r + motion.1.norm() * rule.dt);
-    // A mesh skips the grains out of reach; the candidates hold every triangle a grain can
-    // reach while the gap that can have closed stays within their range (beyond it, the
-    // whole mesh is searched).
-    let (far, near) = match &wall.shape {
-        Shape::Mesh(mesh) => {
-            gaps.refresh(mesh, motion.0, parts, skin);
-            let gaps = &*gaps;
-            let (gap, closed) = gaps.bound(motion.0, skin);
-            let slack = closed + reach.unwrap_or(0.0);
-            (Some((gap, slack)), (slack <= gaps.range).then_some(NearMesh { mesh, gaps }))
-        }
-        _ => (None, None),
+    gaps.refresh(&wall.shape, motion.0, parts, skin);
+    let first = gaps.advance(motion.0, reach.unwrap_or(0.0));
+    let gaps = &*gaps;
+    let far = gaps.bound(skin, first);
+    // A mesh's candidates hold every triangle a grain can reach while the gap that can have
+    // closed stays within their range (beyond it, the whole mesh is searched).
+    let near = match &wall.shape {
+        Shape::Mesh(mesh) => (far.slack <= gaps.range).then_some(NearMesh { mesh, gaps }),
+        _ => None,
     };
     macro_rules! dispatch {
         (@damped $s:expr, $t:ty, $d:ty, $edge:literal) => {
@@ -276,15 +307,12 @@ impl GrainView<'_> {
     }
 }
 
-/// Whether grain `i` is certainly out of the wall's reach (`far`: the cached gaps and the
-/// largest that can have closed); its history with the wall, if any, then ends.
+/// Whether grain `i` is certainly out of the wall's reach ([`WallGaps`]); on the first
+/// pass since the gaps were taken its history with the wall, if any, then ends.
 #[inline(always)]
-fn out_of_reach(far: Option<(&[f64], f64)>, i: usize, history: &mut [ContactHistory]) -> bool {
-    let Some((gap, slack)) = far else {
-        return false;
-    };
-    let out = gap[i] > slack;
-    if out {
+fn out_of_reach(far: Reach<'_>, i: usize, history: &mut [ContactHistory]) -> bool {
+    let out = far.gap[i] > far.slack;
+    if out && far.end_histories {
         for h in history.iter_mut().filter(|h| h.touched()) {
             *h = ContactHistory::default();
         }
@@ -314,7 +342,7 @@ fn pass<S: Surface, T: Tangential, D: NormalDamping, const EDGE: bool>(
     history: &mut [ContactHistory],
     rule: &StepRule,
     reach: f64,
-    far: Option<(&[f64], f64)>,
+    far: Reach<'_>,
 ) {
     let (grains, (force, torque, damping)) = GrainView::split(parts);
     force
@@ -346,7 +374,7 @@ fn pass_recorded<S: Surface, T: Tangential, D: NormalDamping, const EDGE: bool, 
     record: WallRecord<'_>,
     rule: &StepRule,
     reach: f64,
-    far: Option<(&[f64], f64)>,
+    far: Reach<'_>,
 ) {
     let (grains, (force, torque, damping)) = GrainView::split(parts);
     force
@@ -369,4 +397,147 @@ fn pass_recorded<S: Surface, T: Tangential, D: NormalDamping, const EDGE: bool, 
                 *diss += out.dissipation;
             });
         });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::checkpoint::Snapshot;
+    use crate::species::{ContactParams, PairTable};
+    use crate::system::{System, SystemConfig};
+    use crate::wall::{Cone, Cylinder, LeverArm, Plane};
+    use crate::{Convention, Domain, Drive, RebuildPolicy, Tracking};
+
+    const R: f64 = 0.002;
+    const DT: f64 = 1.35e-5;
+    const STEPS: usize = 4000;
+    const TOP: f64 = 0.029;
+
+    impl WallGaps {
+        /// Gaps that skip no grain: the pass then looks at every grain, as without a cache.
+        fn skipping_none(n: usize) -> Self {
+            Self { gap: vec![f64::NEG_INFINITY; n], valid: true, ..Self::default() }
+        }
+    }
+
+    /// Grains on a jittered lattice in a small funnel (cone and cylinder, at rest) under a
+    /// plane moved up and down by 3.5 mm at 40 Hz: the grains fall into the funnel, and the
+    /// plane comes down on the top of the pile from afar, faster than the grains move (so
+    /// that the wall travels far between neighbour builds).
+    fn funnel_under_a_moving_plane() -> System {
+        let (radius, slope) = (0.012, 0.5f64);
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut jitter = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.1 * R
+        };
+        let (mut position, mut velocity) = (Vec::new(), Vec::new());
+        let spacing = 2.2 * R;
+        for iz in 0..6 {
+            for ix in -5i32..=5 {
+                for iy in -5i32..=5 {
+                    let (x, y) = (ix as f64 * spacing, iy as f64 * spacing);
+                    let rho = x.hypot(y);
+                    let z = (rho * slope.tan() + R / slope.cos()) + 0.2 * R + iz as f64 * spacing;
+                    if rho < radius - 1.3 * R {
+                        position.push(Vec3::new(x + jitter(), y + jitter(), z));
+                        velocity.push(Vec3::new(jitter(), jitter(), jitter()) * 100.0);
+                    }
+                }
+            }
+        }
+        let n = position.len();
+        let mass = vec![8000.0 * 4.0 / 3.0 * std::f64::consts::PI * R.powi(3); n];
+        let grain = ContactParams { kn: 153e6, kt: 190e6, gamma_n: 3.1e4, gamma_t: 9.3e3, mu: 0.5, alpha_n: 0.0, clip_attraction: false };
+        let wall = ContactParams { kn: 617e5, kt: 725e5, gamma_n: 1.2e7, gamma_t: 1.0e5, mu: 0.5, alpha_n: 0.0, clip_attraction: false };
+        let wall_of = |shape, driven| Wall { shape, params: wall, tangential: true, arm: LeverArm::ContactPoint, driven };
+        System::new(SystemConfig {
+            mass,
+            omega: vec![Vec3::zeros(); n],
+            radius: vec![R; n],
+            species: vec![0; n],
+            table: PairTable::new(1, vec![grain]).unwrap(),
+            walls: vec![
+                wall_of(Shape::Cone(Cone::new(Vec3::zeros(), slope)), false),
+                wall_of(Shape::Cylinder(Cylinder { axis: [0.0, 0.0], radius }), false),
+                wall_of(Shape::Plane(Plane::new(Vec3::new(0.0, 0.0, TOP), -Vec3::z())), true),
+            ],
+            drive: Drive::Sine { amplitude: 0.0035, frequency: 40.0, phase: std::f64::consts::FRAC_PI_2, direction: Vec3::z() },
+            clumps: vec![],
+            lid: None,
+            tracking: Tracking::default(),
+            gravity: Vec3::new(0.0, 0.0, -9.81),
+            domain: Domain { lo: Vec3::new(-0.02, -0.02, -0.005), hi: Vec3::new(0.02, 0.02, 0.05), periodic: [false; 3] },
+            dt: DT,
+            skin: None,
+            threads: 1,
+            max_initial_overlap: 0.02,
+            rebuild: RebuildPolicy::Auto,
+            convention: Convention::Granrust,
+            edge_correction: true,
+            start_time: 0.0,
+            position,
+            velocity,
+        })
+        .unwrap()
+    }
+
+    /// The bits of the grains' state, forces and contact histories.
+    fn bits(s: &Snapshot) -> Vec<u64> {
+        let vectors = [&s.position, &s.velocity, &s.omega, &s.force, &s.torque, &s.damping];
+        let mut out: Vec<u64> = vectors.iter().flat_map(|v| v.iter().flat_map(|x| x.iter().map(|c| c.to_bits()))).collect();
+        let history = |h: &ContactHistory| h.shear.iter().copied().chain([h.normal_force, h.damping]).map(f64::to_bits).collect::<Vec<_>>();
+        out.extend(s.wall_history.iter().flatten().flat_map(history));
+        out.extend(s.history.iter().flat_map(history));
+        out
+    }
+
+    /// The passes that skip the grains their cached gaps put out of reach give, bit for bit,
+    /// the trajectory of passes that look at every grain, over many neighbour builds of a
+    /// pile in a funnel struck by a plane from afar; the cache does skip most grains. Then
+    /// the pile is lifted by a diameter (the histories of its wall contacts must end at the
+    /// next pass, which skips those grains) and falls back.
+    #[test]
+    fn skipping_the_grains_out_of_reach_changes_nothing() {
+        let (mut cached, mut full) = (funnel_under_a_moving_plane(), funnel_under_a_moving_plane());
+        let n = cached.particles().len();
+        let (mut skipped, mut looked, mut touching) = (0usize, 0usize, [0usize; 3]);
+        let mut step = |cached: &mut System, full: &mut System| {
+            for gaps in &mut full.wall_gaps {
+                *gaps = WallGaps::skipping_none(n);
+            }
+            full.run(1).unwrap();
+            cached.run(1).unwrap();
+            for (w, (gaps, history)) in cached.wall_gaps.iter().zip(&cached.wall_history).enumerate() {
+                let slack = gaps.bound(cached.skin, false).slack;
+                skipped += gaps.gap.iter().filter(|&&g| g > slack).count();
+                looked += n;
+                touching[w] += history.iter().filter(|h| h.touched()).count();
+            }
+            (skipped, looked, touching)
+        };
+        let mut tally = (0, 0, [0; 3]);
+        for _ in 0..STEPS {
+            tally = step(&mut cached, &mut full);
+        }
+        let (skipped, looked, touching) = tally;
+        let builds = cached.snapshot().builds;
+        println!("{n} grains, {builds} builds, {:.2} of grain-wall pairs skipped, contacts with cone, cylinder, plane: {touching:?}",
+                 skipped as f64 / looked as f64);
+        assert!(builds > 50, "the cache must go stale over many builds: {builds}");
+        assert!(touching.iter().all(|&c| c > 100), "the grains must touch every wall: {touching:?} contacts");
+        assert!(skipped as f64 > 0.5 * looked as f64, "the cache must skip grains: {skipped} of {looked}");
+        assert_eq!(bits(&cached.snapshot()), bits(&full.snapshot()), "the cached passes changed the trajectory");
+        let lift = Vec3::new(0.0, 0.0, 2.0 * R);
+        let resting = cached.wall_history.iter().flatten().filter(|h| h.touched()).count();
+        cached.translate(lift).unwrap();
+        full.translate(lift).unwrap();
+        for _ in 0..STEPS / 4 {
+            step(&mut cached, &mut full);
+        }
+        assert!(resting >= 3, "the pile must touch the walls when lifted: {resting} contacts");
+        assert_eq!(bits(&cached.snapshot()), bits(&full.snapshot()), "the cached passes changed the trajectory after the lift");
+    }
 }

@@ -16,12 +16,18 @@ impl Plane {
     pub fn new(point: Vec3, normal: Vec3) -> Self {
         Self { point, normal: normal.normalize() }
     }
+
+    /// Signed distance of `x` from the plane, positive on the grains' side.
+    #[inline(always)]
+    pub fn distance(&self, x: &Vec3) -> f64 {
+        (x - self.point).dot(&self.normal)
+    }
 }
 
 impl Surface for Plane {
     #[inline(always)]
     fn contact(&self, centre: &Vec3, radius: f64) -> Option<(Vec3, f64)> {
-        let d = (centre - self.point).dot(&self.normal);
+        let d = self.distance(centre);
         (d < radius).then_some((self.normal, radius - d))
     }
 }
