@@ -11,7 +11,7 @@ use std::f64::consts::PI;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use dem_core::wall::{Cone, Cylinder, LeverArm, Plane, Shape, Wall};
-use dem_core::{Convention, ContactParams, Domain, PairTable, RebuildPolicy, System, SystemConfig, Vec3};
+use dem_core::{ContactParams, Domain, PairTable, System, SystemConfig, Vec3};
 
 const RADIUS: f64 = 0.002;
 const STEPS: u64 = 50;
@@ -53,29 +53,16 @@ fn fcc(cells: usize, a: f64) -> Vec<Vec3> {
 /// Steel grains at `position` with `velocity`, in `domain`, with `walls`, default rules.
 fn steel_system(position: Vec<Vec3>, velocity: Vec<Vec3>, domain: Domain, walls: Vec<Wall>, gravity: Vec3, threads: usize, edge_correction: bool) -> System {
     let n = position.len();
+    let (radius, mass) = (vec![RADIUS; n], vec![8000.0 * 4.0 / 3.0 * PI * RADIUS.powi(3); n]);
+    let table = PairTable::new(1, vec![STEEL]).unwrap();
     System::new(SystemConfig {
-        position,
-        velocity,
-        omega: vec![Vec3::zeros(); n],
-        radius: vec![RADIUS; n],
-        mass: vec![8000.0 * 4.0 / 3.0 * PI * RADIUS.powi(3); n],
-        species: vec![0; n],
-        table: PairTable::new(1, vec![STEEL]).unwrap(),
         walls,
-        drive: dem_core::Drive::Static,
-        clumps: vec![],
-        lid: None,
-        tracking: dem_core::Tracking::default(),
         gravity,
-        domain,
-        dt: DT,
         skin: Some(0.2 * RADIUS),
         threads,
         max_initial_overlap: 0.05,
-        rebuild: RebuildPolicy::Auto,
-        convention: Convention::Granrust,
         edge_correction,
-        start_time: 0.0,
+        ..SystemConfig::grains(position, velocity, radius, mass, table, domain, DT)
     })
     .unwrap()
 }

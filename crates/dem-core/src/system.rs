@@ -92,6 +92,41 @@ pub struct SystemConfig {
 /// Default limit of initial overlaps: 2 % of the smaller radius.
 pub const DEFAULT_MAX_INITIAL_OVERLAP: f64 = 0.02;
 
+impl SystemConfig {
+    /// Free, non-spinning spheres of one species under `table`, with every other choice at its
+    /// default: no walls, drive, bodies, lid or gravity, the default skin, rebuild rule, initial
+    /// overlap limit and conventions, one thread, time 0. Callers change the rest with struct
+    /// update syntax (`SystemConfig { walls, ..SystemConfig::grains(..) }`).
+    pub fn grains(position: Vec<Vec3>, velocity: Vec<Vec3>, radius: Vec<f64>, mass: Vec<f64>, table: PairTable,
+                  domain: Domain, dt: f64) -> Self {
+        let n = position.len();
+        Self {
+            position,
+            velocity,
+            omega: vec![Vec3::zeros(); n],
+            radius,
+            mass,
+            species: vec![0; n],
+            table,
+            walls: vec![],
+            drive: Drive::Static,
+            clumps: vec![],
+            lid: None,
+            gravity: Vec3::zeros(),
+            domain,
+            dt,
+            skin: None,
+            threads: 1,
+            max_initial_overlap: DEFAULT_MAX_INITIAL_OVERLAP,
+            rebuild: RebuildPolicy::Auto,
+            convention: Convention::Granrust,
+            edge_correction: true,
+            tracking: Tracking::default(),
+            start_time: 0.0,
+        }
+    }
+}
+
 /// A DEM system of spheres, walls and periodic boundaries.
 pub struct System {
     pub(crate) parts: Particles,

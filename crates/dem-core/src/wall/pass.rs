@@ -406,7 +406,7 @@ mod tests {
     use crate::species::{ContactParams, PairTable};
     use crate::system::{System, SystemConfig};
     use crate::wall::{Cone, Cylinder, LeverArm, Plane};
-    use crate::{Convention, Domain, Drive, RebuildPolicy, Tracking};
+    use crate::{Domain, Drive};
 
     const R: f64 = 0.002;
     const DT: f64 = 1.35e-5;
@@ -453,33 +453,16 @@ mod tests {
         let grain = ContactParams { kn: 153e6, kt: 190e6, gamma_n: 3.1e4, gamma_t: 9.3e3, mu: 0.5, alpha_n: 0.0, clip_attraction: false };
         let wall = ContactParams { kn: 617e5, kt: 725e5, gamma_n: 1.2e7, gamma_t: 1.0e5, mu: 0.5, alpha_n: 0.0, clip_attraction: false };
         let wall_of = |shape, driven| Wall { shape, params: wall, tangential: true, arm: LeverArm::ContactPoint, driven };
+        let domain = Domain { lo: Vec3::new(-0.02, -0.02, -0.005), hi: Vec3::new(0.02, 0.02, 0.05), periodic: [false; 3] };
         System::new(SystemConfig {
-            mass,
-            omega: vec![Vec3::zeros(); n],
-            radius: vec![R; n],
-            species: vec![0; n],
-            table: PairTable::new(1, vec![grain]).unwrap(),
             walls: vec![
                 wall_of(Shape::Cone(Cone::new(Vec3::zeros(), slope)), false),
                 wall_of(Shape::Cylinder(Cylinder { axis: [0.0, 0.0], radius }), false),
                 wall_of(Shape::Plane(Plane::new(Vec3::new(0.0, 0.0, TOP), -Vec3::z())), true),
             ],
             drive: Drive::Sine { amplitude: 0.0035, frequency: 40.0, phase: std::f64::consts::FRAC_PI_2, direction: Vec3::z() },
-            clumps: vec![],
-            lid: None,
-            tracking: Tracking::default(),
             gravity: Vec3::new(0.0, 0.0, -9.81),
-            domain: Domain { lo: Vec3::new(-0.02, -0.02, -0.005), hi: Vec3::new(0.02, 0.02, 0.05), periodic: [false; 3] },
-            dt: DT,
-            skin: None,
-            threads: 1,
-            max_initial_overlap: 0.02,
-            rebuild: RebuildPolicy::Auto,
-            convention: Convention::Granrust,
-            edge_correction: true,
-            start_time: 0.0,
-            position,
-            velocity,
+            ..SystemConfig::grains(position, velocity, vec![R; n], mass, PairTable::new(1, vec![grain]).unwrap(), domain, DT)
         })
         .unwrap()
     }

@@ -4,8 +4,7 @@
 
 use dem_core::contact::ContactHistory;
 use dem_core::{
-    Convention, ContactParams, Domain, Drive, LeverArm, PairTable, Plane, RebuildPolicy, Shape, Snapshot, SystemConfig,
-    Tracking, Vec3, Wall,
+    ContactParams, Domain, Drive, LeverArm, PairTable, Plane, Shape, Snapshot, SystemConfig, Vec3, Wall,
 };
 
 /// Tiny deterministic generator (xorshift), uniform in [0, 1).
@@ -43,31 +42,9 @@ pub fn sphere_mass(r: f64) -> f64 {
 /// callers add what their scene needs.
 pub fn grains(position: Vec<Vec3>, velocity: Vec<Vec3>, omega: Vec<Vec3>, radius: Vec<f64>, domain: Domain,
               params: ContactParams) -> SystemConfig {
-    let n = position.len();
-    SystemConfig {
-        mass: radius.iter().map(|&r| sphere_mass(r)).collect(),
-        position,
-        velocity,
-        omega,
-        radius,
-        species: vec![0; n],
-        table: PairTable::new(1, vec![params]).unwrap(),
-        walls: vec![],
-        drive: Drive::Static,
-        clumps: vec![],
-        lid: None,
-        tracking: Tracking::default(),
-        gravity: Vec3::zeros(),
-        domain,
-        dt: DT,
-        skin: None,
-        threads: 1,
-        max_initial_overlap: 0.02,
-        rebuild: RebuildPolicy::Auto,
-        convention: Convention::Granrust,
-        edge_correction: true,
-        start_time: 0.0,
-    }
+    let mass = radius.iter().map(|&r| sphere_mass(r)).collect();
+    let table = PairTable::new(1, vec![params]).unwrap();
+    SystemConfig { omega, ..SystemConfig::grains(position, velocity, radius, mass, table, domain, DT) }
 }
 
 /// A heap like that of tests/test_core_determinism.py: `nx x ny x nz` frictional steel grains
