@@ -1,6 +1,6 @@
 //! The Verlet list against a brute-force search: every pair within r_i + r_j + skin
-//! (minimum image on the periodic axes) and no other, for a polydisperse packing in a box
-//! periodic along x and y, at the first build and after the grains have moved.
+//! (minimum image on the periodic axes) and no other, in slot order, for a polydisperse
+//! packing in a box periodic along x and y, at the first build and after the grains have moved.
 
 use std::collections::BTreeSet;
 
@@ -48,6 +48,9 @@ fn both_lists(system: &System, radius_by_tag: &[f64]) -> (TagPairs, TagPairs) {
     let snap = system.snapshot();
     let tag = &snap.tag;
     let ordered = |a: u32, b: u32| (a.min(b), a.max(b));
+    // The pair pass sums in list order: by the first slot, then the second, each pair once.
+    assert!(snap.pairs.iter().all(|p| p[0] < p[1]), "a pair's first slot is the lower");
+    assert!(snap.pairs.windows(2).all(|w| w[0] < w[1]), "the list is sorted by slots");
     let listed = snap.pairs.iter().map(|p| ordered(tag[p[0] as usize], tag[p[1] as usize])).collect();
     let mut brute = BTreeSet::new();
     let (x, n) = (&snap.reference, snap.reference.len());

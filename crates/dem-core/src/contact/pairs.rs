@@ -228,8 +228,10 @@ fn pass<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC: boo
     dissipation
 }
 
-/// Listed pairs screened at a time before their contacts are evaluated.
+/// Listed pairs screened at a time before their contacts are evaluated (at most 32: the
+/// screen marks the batch's ended contacts in the bits of a `u32`).
 const BATCH: usize = 32;
+const _: () = assert!(BATCH <= u32::BITS as usize);
 
 /// A listed pair within reach of a contact (touching, or with `EDGE` near enough to have
 /// parted in the step): its index in the run, the vector between the centres and their
@@ -246,7 +248,7 @@ struct Candidate {
 
 /// The contacts of a run of listed pairs, handed to `emit` in pair order. The pairs are
 /// taken a batch at a time: screened first (the separated ones only have their history
-/// cleared), then the geometry of the batch's candidates, then the normal forces of those
+/// cleared, if they touched), then the geometry of the batch's candidates, then the normal forces of those
 /// that touch (with their shear histories turned), then the rest of each contact. The
 /// square roots and divisions of the first stages do not depend on each other from pair to
 /// pair, so the processor overlaps them instead of waiting for each in turn, as it must
@@ -261,22 +263,33 @@ fn evaluate<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC:
     rules: Rules<'_>,
     mut emit: impl FnMut(PairContact),
 ) {
+    let mut kept = [0u32; BATCH];
     let mut candidates = [Candidate::default(); BATCH];
     let mut geometry = [ContactGeometry::default(); BATCH];
     let mut normals = [NormalForce::default(); BATCH];
     for (start, pairs) in listed.pairs.chunks(BATCH).enumerate() {
         let first = start * BATCH;
         let histories = &mut histories[first..first + pairs.len()];
-        let mut found = 0;
-        for (k, (pair, history)) in pairs.iter().zip(histories.iter_mut()).enumerate() {
-            let shift = if PERIODIC { *listed.shifts.get(listed.codes[first + k]) } else { Vec3::zeros() };
-            if let Some(c) = screen::<PERIODIC, EDGE>(p, k, pair, &shift, history, rules.2) {
-                candidates[found] = c;
-                found += 1;
-            }
+        let shift = |k: usize| if PERIODIC { *listed.shifts.get(listed.codes[first + k]) } else { Vec3::zeros() };
+        // Whether a listed pair is within reach goes either way from pair to pair, and a
+        // branch on it was mispredicted about once in three pairs on the vibrated cylinder.
+        // So the screen takes none: each pair's index is written and the count moves on only
+        // if it is kept; the contacts that ended (touched, not kept) are found from bits.
+        let (mut found, mut ended) = (0, 0u32);
+        for (k, (pair, history)) in pairs.iter().zip(histories.iter()).enumerate() {
+            let keep = within_reach::<PERIODIC, EDGE>(p, pair, &shift(k), rules.2);
+            kept[found] = k as u32;
+            found += usize::from(keep);
+            ended |= u32::from(history.touched() & !keep) << k;
         }
-        for (c, g) in candidates[..found].iter().zip(geometry.iter_mut()) {
-            *g = contact_geometry(p, &pairs[c.k as usize], c, rules.0);
+        while ended != 0 {
+            histories[ended.trailing_zeros() as usize] = ContactHistory::default();
+            ended &= ended - 1;
+        }
+        for ((&k, c), g) in kept[..found].iter().zip(candidates.iter_mut()).zip(geometry.iter_mut()) {
+            let k = k as usize;
+            *c = candidate::<PERIODIC>(p, k, &pairs[k], &shift(k), &histories[k]);
+            *g = contact_geometry(p, &pairs[k], c, rules.0);
         }
         for ((c, g), normal) in candidates[..found].iter().zip(&geometry).zip(normals.iter_mut()) {
             if c.touching {
@@ -291,34 +304,32 @@ fn evaluate<T: Tangential, D: NormalDamping, const ENERGY: bool, const PERIODIC:
     }
 }
 
-/// Whether the `k`-th pair of a batch is within reach of a contact; a separated pair's
-/// history ends (written only if there was one).
+/// Whether a listed pair is within reach of a contact: touching, or with `EDGE` near enough
+/// to have parted in the step. No branch on the distance (see `evaluate`).
 #[inline(always)]
-fn screen<const PERIODIC: bool, const EDGE: bool>(
-    p: &GrainView<'_>,
-    k: usize,
-    pair: &[u32; 2],
-    shift: &Vec3,
-    history: &mut ContactHistory,
-    reach: f64,
-) -> Option<Candidate> {
+fn within_reach<const PERIODIC: bool, const EDGE: bool>(p: &GrainView<'_>, pair: &[u32; 2], shift: &Vec3, reach: f64) -> bool {
     let (i, j) = (pair[0] as usize, pair[1] as usize);
-    let d = if PERIODIC { p.position[i] - p.position[j] + shift } else { p.position[i] - p.position[j] };
+    let dist2 = separation::<PERIODIC>(p, i, j, shift).norm_squared();
+    let sum = p.radius[i] + p.radius[j];
+    let near = sum + reach;
+    (dist2 < sum * sum) | (EDGE & (dist2 < near * near))
+}
+
+/// The vector from grain j's centre to grain i's, `shift` its periodic image.
+#[inline(always)]
+fn separation<const PERIODIC: bool>(p: &GrainView<'_>, i: usize, j: usize, shift: &Vec3) -> Vec3 {
+    if PERIODIC { p.position[i] - p.position[j] + shift } else { p.position[i] - p.position[j] }
+}
+
+/// The `k`-th pair of a batch, found [`within_reach`], as a candidate.
+#[inline(always)]
+fn candidate<const PERIODIC: bool>(p: &GrainView<'_>, k: usize, pair: &[u32; 2], shift: &Vec3, history: &ContactHistory) -> Candidate {
+    let (i, j) = (pair[0] as usize, pair[1] as usize);
+    let d = separation::<PERIODIC>(p, i, j, shift);
     let dist2 = d.norm_squared();
     let (ri, rj) = (p.radius[i], p.radius[j]);
     let sum = ri + rj;
-    let touching = dist2 < sum * sum;
-    let touched = history.touched();
-    if !touching {
-        let near = sum + reach;
-        if !EDGE || dist2 >= near * near {
-            if touched {
-                *history = ContactHistory::default();
-            }
-            return None;
-        }
-    }
-    Some(Candidate { k: k as u32, d, dist2, radii: [ri, rj], touching, touched })
+    Candidate { k: k as u32, d, dist2, radii: [ri, rj], touching: dist2 < sum * sum, touched: history.touched() }
 }
 
 /// The contact geometry of a candidate pair.

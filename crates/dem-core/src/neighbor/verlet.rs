@@ -9,26 +9,17 @@ use crate::boundary::Domain;
 use crate::contact::ContactHistory;
 use crate::state::{Particles, Vec3, NO_BODY};
 
-/// Add the pairs (i, j > i) within the cut-off of grain `i` from the cells around its
-/// cell; `WRAP` when those cells reach across a periodic boundary.
+/// Add the pairs (i, j > i) within the cut-off of grain `i` from the slot ranges `runs` of
+/// the cells around its cell (ascending, so that the pairs come out in `j` order); `WRAP`
+/// when those cells reach across a periodic boundary.
 #[inline(always)]
-fn pairs_of<const WRAP: bool>(
-    i: usize,
-    cells: &[u32],
-    parts: &Particles,
-    domain: &Domain,
-    cell_start: &[u32],
-    skin: f64,
-    pairs: &mut Vec<[u32; 2]>,
-) {
+fn pairs_of<const WRAP: bool>(i: usize, runs: &[[u32; 2]], parts: &Particles, domain: &Domain, skin: f64, pairs: &mut Vec<[u32; 2]>) {
     let xi = parts.position[i];
     let reach_i = parts.radius[i] + skin;
     let body_i = parts.body[i];
-    for &other in cells {
-        let other = other as usize;
-        // Grains are sorted by cell, so cells wholly before i hold only j < i.
-        let from = (cell_start[other] as usize).max(i + 1);
-        for j in from..cell_start[other + 1] as usize {
+    for run in runs {
+        // Grains are sorted by cell, so the slots up to i hold no partner.
+        for j in (run[0] as usize).max(i + 1)..run[1] as usize {
             if body_i != NO_BODY && body_i == parts.body[j] {
                 continue;
             }
@@ -39,6 +30,26 @@ fn pairs_of<const WRAP: bool>(
             }
         }
     }
+}
+
+/// The slot ranges of the grains in `cells` (ascending), neighbouring cells merged into
+/// one range: a cell's neighbours along x are consecutive cells, so a neighbourhood is
+/// about nine ranges instead of 27 (each range ends a loop, a branch the processor
+/// mispredicts). At most 27 ranges, in `runs`; returns how many.
+fn slot_runs(cells: &[u32], cell_start: &[u32], runs: &mut [[u32; 2]; 27]) -> usize {
+    let mut len = 0;
+    let mut last_cell = u32::MAX;
+    for &cell in cells {
+        let range = [cell_start[cell as usize], cell_start[cell as usize + 1]];
+        if len > 0 && last_cell.wrapping_add(1) == cell {
+            runs[len - 1][1] = range[1];
+        } else {
+            runs[len] = range;
+            len += 1;
+        }
+        last_cell = cell;
+    }
+    len
 }
 
 /// The periodic shifts a pair can need: `shift[code]` with `code = 9 k_z + 3 k_y + k_x`,
@@ -125,19 +136,20 @@ impl PairList {
         let rows: Vec<Vec<[u32; 2]>> = (0..n_cells.div_ceil(CELLS_PER_TASK))
             .into_par_iter()
             .map(|block| {
-                let mut pairs = Vec::new();
+                let (mut pairs, mut ranges) = (Vec::new(), [[0u32; 2]; 27]);
                 for cell in block * CELLS_PER_TASK..((block + 1) * CELLS_PER_TASK).min(n_cells) {
                     let (first, last) = (cell_start[cell] as usize, cell_start[cell + 1] as usize);
                     if first == last {
                         continue;
                     }
-                    let cells = grid.around(cell);
+                    let count = slot_runs(&grid.around(cell), cell_start, &mut ranges);
+                    let runs = &ranges[..count];
                     let wraps = grid.wraps(cell);
                     for i in first..last {
                         if wraps {
-                            pairs_of::<true>(i, &cells, parts, domain, cell_start, skin, &mut pairs);
+                            pairs_of::<true>(i, runs, parts, domain, skin, &mut pairs);
                         } else {
-                            pairs_of::<false>(i, &cells, parts, domain, cell_start, skin, &mut pairs);
+                            pairs_of::<false>(i, runs, parts, domain, skin, &mut pairs);
                         }
                     }
                 }

@@ -15,6 +15,8 @@ pub use motion::{Drive, NoiseDrive};
 pub use pass::{wall_forces, WallGaps, WallRecord};
 pub use plane::Plane;
 
+use rayon::prelude::*;
+
 use crate::contact::ContactHistory;
 use crate::species::ContactParams;
 use crate::state::Vec3;
@@ -118,10 +120,13 @@ impl Shape {
 
 /// Re-order the wall histories `history` of `order.len()` grains as the grains were:
 /// grain slot `k` takes the entries of old slot `order[k]`.
-pub fn permute_histories(history: &mut Vec<ContactHistory>, order: &[usize]) {
+pub fn permute_histories(history: &mut [ContactHistory], order: &[usize]) {
     let per = history.len() / order.len().max(1);
-    let old = std::mem::take(history);
-    *history = if per == 1 { order.iter().map(|&k| old[k]).collect() } else { order.iter().flat_map(|&k| old[k * per..(k + 1) * per].iter().copied()).collect() };
+    if per == 0 {
+        return; // no grain yet has a history with this wall
+    }
+    let old = history.to_vec();
+    history.par_chunks_mut(per).zip(order.par_iter()).with_min_len(1024).for_each(|(new, &k)| new.copy_from_slice(&old[k * per..(k + 1) * per]));
 }
 
 /// The most contacts a grain can have with one wall (the cone's, near its apex).
