@@ -22,6 +22,15 @@ pub struct ContactParams {
     pub clip_attraction: bool,
 }
 
+/// The thesis' table A.1 contacts of the steel grain (d = 4 mm) with another and with the
+/// container, for the kernel's unit tests.
+#[cfg(test)]
+pub(crate) const STEEL_STEEL: ContactParams =
+    ContactParams { kn: 153e6, kt: 190e6, gamma_n: 3.1e4, gamma_t: 9.3e3, mu: 0.5, alpha_n: 0.0, clip_attraction: false };
+#[cfg(test)]
+pub(crate) const STEEL_WALL: ContactParams =
+    ContactParams { kn: 617e5, kt: 725e5, gamma_n: 1.2e7, gamma_t: 1.0e5, mu: 0.5, alpha_n: 0.0, clip_attraction: false };
+
 impl ContactParams {
     /// Parameters with the tangential part switched off.
     pub fn frictionless(kn: f64, gamma_n: f64) -> Self {

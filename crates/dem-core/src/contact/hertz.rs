@@ -230,10 +230,7 @@ pub fn elastic_energy(p: &ContactParams, reff: f64, delta: f64, shear: &Vec3) ->
 mod tests {
     use super::*;
     use crate::contact::{MindlinHistory, NoFriction, ThesisDamping};
-
-    fn steel() -> ContactParams {
-        ContactParams { kn: 153e6, kt: 190e6, gamma_n: 3.1e4, gamma_t: 9.3e3, mu: 0.5, alpha_n: 0.0, clip_attraction: false }
-    }
+    use crate::species::STEEL_STEEL;
 
     fn geometry(delta: f64) -> ContactGeometry {
         ContactGeometry { normal: Vec3::x(), delta, reff: 1e-3, meff: 1.34e-4, arm_i: 2e-3 - delta / 2.0, arm_j: 2e-3 - delta / 2.0 }
@@ -243,7 +240,7 @@ mod tests {
     fn static_normal_force_is_hertz() {
         let k = Kinematics { v_i: Vec3::zeros(), omega_i: Vec3::zeros(), v_j: Vec3::zeros(), omega_j: Vec3::zeros() };
         let delta = 1e-5;
-        let out = touching_contact::<NoFriction, ThesisDamping, false>(&steel(), &geometry(delta), &k, &k, 0.0, &mut ContactHistory::default(), 1e-5, 0.0);
+        let out = touching_contact::<NoFriction, ThesisDamping, false>(&STEEL_STEEL, &geometry(delta), &k, &k, 0.0, &mut ContactHistory::default(), 1e-5, 0.0);
         let expected = 153e6 * (1e-3f64).sqrt() * delta.powf(1.5);
         assert!((out.force.x - expected).abs() < 1e-12 * expected);
     }
@@ -252,7 +249,7 @@ mod tests {
     fn approaching_grains_feel_extra_repulsion() {
         let k = Kinematics { v_i: Vec3::new(-1.0, 0.0, 0.0), omega_i: Vec3::zeros(), v_j: Vec3::zeros(), omega_j: Vec3::zeros() };
         let g = geometry(1e-5);
-        let out = touching_contact::<NoFriction, ThesisDamping, false>(&steel(), &g, &k, &k, 0.0, &mut ContactHistory::default(), 1e-5, 0.0);
+        let out = touching_contact::<NoFriction, ThesisDamping, false>(&STEEL_STEEL, &g, &k, &k, 0.0, &mut ContactHistory::default(), 1e-5, 0.0);
         let poly = (g.reff * g.delta).sqrt();
         let expected = poly * (153e6 * 1e-5 + g.meff * 3.1e4);
         assert!((out.force.x - expected).abs() < 1e-12 * expected);
@@ -265,7 +262,7 @@ mod tests {
         let delta = 2e-5;
         let g = geometry(delta);
         let mut history = ContactHistory::default();
-        let out = touching_contact::<MindlinHistory, ThesisDamping, false>(&steel(), &g, &k, &k, 0.0, &mut history, 1e-5, 0.0);
+        let out = touching_contact::<MindlinHistory, ThesisDamping, false>(&STEEL_STEEL, &g, &k, &k, 0.0, &mut history, 1e-5, 0.0);
         let dist = 4e-3 - delta;
         let r_ij = g.normal * dist;
         let total = r_ij.cross(&out.force) + out.torque_i + out.torque_j;

@@ -403,7 +403,7 @@ fn pass_recorded<S: Surface, T: Tangential, D: NormalDamping, const EDGE: bool, 
 mod tests {
     use super::*;
     use crate::checkpoint::Snapshot;
-    use crate::species::{ContactParams, PairTable};
+    use crate::species::{PairTable, STEEL_STEEL, STEEL_WALL};
     use crate::system::{System, SystemConfig};
     use crate::wall::{Cone, Cylinder, LeverArm, Plane};
     use crate::{Domain, Drive};
@@ -450,9 +450,7 @@ mod tests {
         }
         let n = position.len();
         let mass = vec![8000.0 * 4.0 / 3.0 * std::f64::consts::PI * R.powi(3); n];
-        let grain = ContactParams { kn: 153e6, kt: 190e6, gamma_n: 3.1e4, gamma_t: 9.3e3, mu: 0.5, alpha_n: 0.0, clip_attraction: false };
-        let wall = ContactParams { kn: 617e5, kt: 725e5, gamma_n: 1.2e7, gamma_t: 1.0e5, mu: 0.5, alpha_n: 0.0, clip_attraction: false };
-        let wall_of = |shape, driven| Wall { shape, params: wall, tangential: true, arm: LeverArm::ContactPoint, driven };
+        let wall_of = |shape, driven| Wall { shape, params: STEEL_WALL, tangential: true, arm: LeverArm::ContactPoint, driven };
         let domain = Domain { lo: Vec3::new(-0.02, -0.02, -0.005), hi: Vec3::new(0.02, 0.02, 0.05), periodic: [false; 3] };
         System::new(SystemConfig {
             walls: vec![
@@ -462,7 +460,7 @@ mod tests {
             ],
             drive: Drive::Sine { amplitude: 0.0035, frequency: 40.0, phase: std::f64::consts::FRAC_PI_2, direction: Vec3::z() },
             gravity: Vec3::new(0.0, 0.0, -9.81),
-            ..SystemConfig::grains(position, velocity, vec![R; n], mass, PairTable::new(1, vec![grain]).unwrap(), domain, DT)
+            ..SystemConfig::grains(position, velocity, vec![R; n], mass, PairTable::new(1, vec![STEEL_STEEL]).unwrap(), domain, DT)
         })
         .unwrap()
     }
