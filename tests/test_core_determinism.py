@@ -13,6 +13,8 @@
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -88,6 +90,24 @@ def test_split_run_equals_single_run(heap_runs):
     split = heap_runs["split"]
     assert split.step == HEAP_STEPS
     assert_bitwise(state(heap_runs[2]), state(split))
+
+
+def test_steps_taken_one_call_at_a_time_equal_one_call():
+    """Within one call to run(), a step's second half kick and the next step's first are one
+    sweep over the grains (system.rs `steps`); a call of one step does both sweeps. The heap
+    and the vane in its vibrated cylinder (a rigid body among the grains), 40 steps in one
+    call against 40 calls of one step: bitwise equal."""
+    from granrust.scenefile import build, load
+
+    vane = Path(__file__).resolve().parents[1] / "examples" / "vane.toml"
+    for make in (lambda: heap(threads=1), lambda: build(load(vane), threads=1).system):
+        whole, stepped = make(), make()
+        whole.run(40)
+        for _ in range(40):
+            stepped.run(1)
+        assert stepped.step == whole.step == 40
+        assert np.any(whole.velocity != make().velocity)
+        assert_bitwise(state(whole), state(stepped))
 
 
 def sheared_packing(rebuild: str) -> System:

@@ -128,9 +128,12 @@ def test_escaping_grain_stops_with_step_and_particle():
     assert x[2, 0] == pytest.approx(10.0 * dt * s.step, rel=1e-12)
 
 
-def test_nan_during_stepping_stops_with_step_and_particle():
+@pytest.mark.parametrize("steps", [3, 10])
+def test_nan_during_stepping_stops_with_step_and_particle(steps):
     """Two grains meet with coincident centres (a 'tunnelling' jump at 740 m/s): the normal
-    is 0/0 and the force NaN at that step; the run stops there and keeps the previous state."""
+    is 0/0 and the force NaN at that step; the run stops there and keeps the previous state.
+    Found by the step's own second half kick when it is the call's last (3 steps), and by
+    the next step's sweep, which does that kick, when it is not (10 steps)."""
     s0 = two()
     dt = s0.resolved_dt
     step = 2.0**-7  # 7.8 mm per step (> 2R): a power of two, so that the sums below are exact
@@ -149,7 +152,7 @@ def test_nan_during_stepping_stops_with_step_and_particle():
     vel = np.array([[v, 0, 0], [-v, 0, 0], [0, 0, 0]])
     s = System(pos, R, velocities=vel, gravity=(0.0, 0.0, 0.0), domain=((-0.1,) * 3, (0.1,) * 3))
     with pytest.raises(SimulationDiverged) as info:
-        s.run(10)
+        s.run(steps)
     e = info.value
     print(f"\n{e} (.step={e.step}, .particle={e.particle})")
     assert e.step == 3

@@ -62,6 +62,16 @@ impl Domain {
         )
     }
 
+    /// The corners a position must lie between to be finite and not escaped (see
+    /// [`Self::escaped_axis`]): the box along closed axes, the largest finite numbers along
+    /// periodic ones. NaN lies between none.
+    pub fn keep_bounds(&self) -> (Vec3, Vec3) {
+        let pick = |a: usize, bound: f64, open: f64| if self.periodic[a] { open } else { bound };
+        let lo = Vec3::new(pick(0, self.lo.x, f64::MIN), pick(1, self.lo.y, f64::MIN), pick(2, self.lo.z, f64::MIN));
+        let hi = Vec3::new(pick(0, self.hi.x, f64::MAX), pick(1, self.hi.y, f64::MAX), pick(2, self.hi.z, f64::MAX));
+        (lo, hi)
+    }
+
     /// First non-periodic axis along which `x` lies outside the box (a NaN is outside).
     #[inline]
     #[allow(clippy::nonminimal_bool)] // written as "not inside" so that NaN counts as outside

@@ -9,13 +9,15 @@ use crate::state::{Particles, Vec3, NO_BODY};
 const MIN_LEN: usize = 1024;
 
 /// What the drift pass saw: the largest squared displacement since the last neighbour
-/// build, the largest squared drift speed of this step, and the first particle that is
-/// not finite or left the domain.
+/// build, the largest squared drift speed of this step, the first particle that is not
+/// finite or left the domain, and (when it finished the last step's kick) the first
+/// particle whose force or torque of the last step was not finite.
 #[derive(Debug, Clone, Copy)]
 pub struct DriftReport {
     pub max_displacement2: f64,
     pub max_speed2: f64,
     pub bad: Option<(usize, Fault)>,
+    pub bad_force: Option<usize>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -66,20 +68,41 @@ pub fn predict_end(parts: &mut Particles, gravity: &Vec3, dt: f64) {
 /// With `predict_free` (the default rules) the kick also predicts each grain's velocity at
 /// the end of the step from the same accelerations without the normal damping forces,
 /// `v + dt/2 (a - a_damping)` (a body member keeps the velocity its body gave it).
-pub fn kick_drift(parts: &mut Particles, reference: &[Vec3], domain: &Domain, gravity: &Vec3, dt: f64, predict_free: bool) -> DriftReport {
+///
+/// With `finish_kick` the last step's second half kick, left undone by its caller, is
+/// applied first: it is the same change `dt/2 a` from the same forces, so `(v + dv) + dv`
+/// gives the bits of [`kick`] followed by this pass, in one sweep over the grains instead
+/// of two. Its finite-force check is reported in `bad_force`.
+pub fn kick_drift(
+    parts: &mut Particles,
+    reference: &[Vec3],
+    domain: &Domain,
+    gravity: &Vec3,
+    dt: f64,
+    predict_free: bool,
+    finish_kick: bool,
+) -> DriftReport {
     let half = 0.5 * dt;
     let Particles { position, velocity, omega, velocity_free, damping, inv_mass, inv_inertia, body, force, torque, .. } = parts;
     let (inv_mass, inv_inertia, body) = (&*inv_mass, &*inv_inertia, &*body);
-    let (max_displacement2, max_speed2, all_good) = position
+    let (lo, hi) = domain.keep_bounds();
+    let (max_displacement2, max_speed2, all_good, first_bad_force) = position
         .par_iter_mut()
         .zip(velocity.par_iter_mut().zip(omega.par_iter_mut()))
         .zip(velocity_free.par_iter_mut().zip(damping.par_iter_mut()))
         .zip(force.par_iter_mut().zip(torque.par_iter_mut()))
         .zip(inv_mass.par_iter().zip(inv_inertia.par_iter()).zip(body.par_iter().zip(reference.par_iter())))
         .with_min_len(MIN_LEN)
-        .map(|((((x, (v, w)), (v_free, d)), (f, t)), ((inv_m, inv_i), (b, x0)))| {
+        .enumerate()
+        .map(|(i, ((((x, (v, w)), (v_free, d)), (f, t)), ((inv_m, inv_i), (b, x0))))| {
+            // The forces are checked before they are used up (the lowest bad index wins).
+            let bad_force = if finish_kick && !finite(f, t) { i } else { usize::MAX };
             if *b == NO_BODY {
                 let (dv, dw) = half_kick(f, t, *inv_m, *inv_i, gravity, half);
+                if finish_kick {
+                    *v += dv;
+                    *w += dw;
+                }
                 *v += dv;
                 *w += dw;
                 if predict_free {
@@ -94,12 +117,27 @@ pub fn kick_drift(parts: &mut Particles, reference: &[Vec3], domain: &Domain, gr
             }
             *f = Vec3::zeros();
             *t = Vec3::zeros();
-            ((*x - x0).norm_squared(), v.norm_squared(), fault(domain, x).is_none())
+            ((*x - x0).norm_squared(), v.norm_squared(), between(x, &lo, &hi), bad_force)
         })
-        .reduce(|| (0.0, 0.0, true), |a, b| (a.0.max(b.0), a.1.max(b.1), a.2 && b.2));
+        .reduce(|| (0.0, 0.0, true, usize::MAX), |a, b| (a.0.max(b.0), a.1.max(b.1), a.2 && b.2, a.3.min(b.3)));
     // Only a failing step looks for the first bad particle.
     let bad = if all_good { None } else { position.iter().enumerate().find_map(|(i, x)| fault(domain, x).map(|f| (i, f))) };
-    DriftReport { max_displacement2, max_speed2, bad }
+    let bad_force = (first_bad_force != usize::MAX).then_some(first_bad_force);
+    DriftReport { max_displacement2, max_speed2, bad, bad_force }
+}
+
+/// Whether a force and a torque are finite in every component (no branch per component).
+#[inline(always)]
+fn finite(f: &Vec3, t: &Vec3) -> bool {
+    let small = |c: f64| c.abs() <= f64::MAX;
+    small(f.x) & small(f.y) & small(f.z) & small(t.x) & small(t.y) & small(t.z)
+}
+
+/// Whether `x` lies between the corners `lo` and `hi` of [`Domain::keep_bounds`]: the
+/// same answer as `fault(domain, x).is_none()`, without a branch per axis.
+#[inline(always)]
+fn between(x: &Vec3, lo: &Vec3, hi: &Vec3) -> bool {
+    (x.x >= lo.x) & (x.x <= hi.x) & (x.y >= lo.y) & (x.y <= hi.y) & (x.z >= lo.z) & (x.z <= hi.z)
 }
 
 /// What is wrong with a position, if anything: not finite, or outside the domain.
@@ -117,7 +155,6 @@ pub fn kick(parts: &mut Particles, gravity: &Vec3, dt: f64) -> Option<usize> {
     let half = 0.5 * dt;
     let Particles { velocity, omega, inv_mass, inv_inertia, body, force, torque, .. } = parts;
     let (inv_mass, inv_inertia, body, force, torque) = (&*inv_mass, &*inv_inertia, &*body, &*force, &*torque);
-    let finite = |f: &Vec3, t: &Vec3| f.iter().chain(t.iter()).all(|c| c.is_finite());
     let all_finite = velocity
         .par_iter_mut()
         .zip(omega.par_iter_mut())

@@ -395,15 +395,23 @@ impl System {
     fn run_steps(&mut self, n: u64) -> Result<()> {
         let backup = self.snapshot();
         let start = self.step;
-        for _ in 0..n {
-            if let Err(err) = self.advance() {
-                let good_steps = self.step - start - 1;
-                self.restore(&backup)?;
-                for _ in 0..good_steps {
-                    self.advance()?;
-                }
-                return Err(err);
-            }
+        if let Err(err) = self.steps(n) {
+            let good_steps = self.step - start - 1;
+            self.restore(&backup)?;
+            self.steps(good_steps)?;
+            return Err(err);
+        }
+        Ok(())
+    }
+
+    /// `n` steps. Between two of them, the second half kick of the one and the first half
+    /// kick and drift of the next take one sweep over the grains (the same arithmetic as
+    /// two), unless a tracker reads the velocities in between. The last step kicks in full,
+    /// so that the state between calls is that of whole steps.
+    fn steps(&mut self, n: u64) -> Result<()> {
+        let merge = self.trackers == Trackers::default();
+        for s in 0..n {
+            self.advance(merge && s > 0, merge && s + 1 < n)?;
         }
         Ok(())
     }
@@ -418,8 +426,9 @@ impl System {
         self.times
     }
 
-    /// One velocity-Verlet step.
-    fn advance(&mut self) -> Result<()> {
+    /// One velocity-Verlet step; with `finish_kick` it first applies the last step's second
+    /// half kick, which that step left undone with `defer_kick` (see [`Self::steps`]).
+    fn advance(&mut self, finish_kick: bool, defer_kick: bool) -> Result<()> {
         let dt = self.dt;
         let clock = Instant::now();
         for c in &mut self.clumps {
@@ -432,9 +441,13 @@ impl System {
             integrate::predict_end(&mut self.parts, &self.gravity, dt);
         }
         let predict_free = self.convention == Convention::Granrust;
-        let report = integrate::kick_drift(&mut self.parts, &self.reference, &self.domain, &self.gravity, dt, predict_free);
+        let report = integrate::kick_drift(&mut self.parts, &self.reference, &self.domain, &self.gravity, dt, predict_free, finish_kick);
         let drifted = Instant::now();
         self.times.integrate += (drifted - clock).as_secs_f64();
+        if let Some(i) = report.bad_force {
+            // The last step's forces: its error, counted as that step's.
+            return Err(DemError::Diverged { step: self.step, particle: self.parts.tag[i] as usize, quantity: "force" });
+        }
         self.step += 1;
         self.drive.advance();
         self.drive_now = self.drive.at(self.time());
@@ -458,7 +471,7 @@ impl System {
         let reach = self.edge_correction.then_some(travel);
         self.compute_forces(dt, reach);
         let forced = Instant::now();
-        let kicked = integrate::kick(&mut self.parts, &self.gravity, dt);
+        let kicked = if defer_kick { None } else { integrate::kick(&mut self.parts, &self.gravity, dt) };
         self.update_bodies(Some(dt));
         self.track();
         self.times.integrate += forced.elapsed().as_secs_f64();
