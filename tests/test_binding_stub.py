@@ -3,7 +3,10 @@ module provides, so editors and type checkers see the real API."""
 from __future__ import annotations
 
 import ast
+import platform
 from pathlib import Path
+
+import pytest
 
 import granrust
 from granrust import _core
@@ -56,3 +59,10 @@ def test_stub_signatures_pass_mypy_stubtest() -> None:
         result = subprocess.run([sys.executable, "-m", "mypy.stubtest", "granrust._core"], capture_output=True,
                                 text=True, cwd=here, env=env)
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+@pytest.mark.skipif(platform.machine() != "x86_64", reason="x86-64-v3 is a level of x86-64")
+def test_the_kernel_is_built_for_x86_64_v3():
+    """.cargo/config.toml builds the kernel for x86-64-v3, the build benches/README.md times;
+    an install that missed it would run 5-8 % slower and not say so."""
+    assert {"avx", "avx2", "fma", "bmi2"} <= set(_core.target_features)

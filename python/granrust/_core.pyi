@@ -5,9 +5,12 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = ["System", "Snapshot", "Contact", "Wall", "Drive", "Clump", "Lid", "Tracking", "Grains", "Domain",
-           "rayleigh_time", "stiffness_from_materials", "mesh_probe", "observables", "drive_start", "__version__"]
+           "rayleigh_time", "stiffness_from_materials", "mesh_probe", "observables", "drive_start", "__version__",
+           "target_features"]
 
 __version__: str
+# The x86-64-v3 processor features the kernel was compiled to use (.cargo/config.toml).
+target_features: list[str]
 
 def rayleigh_time(radius_min: float, density: float, young: float, poisson: float) -> float: ...
 def stiffness_from_materials(young_a: float, poisson_a: float, young_b: float, poisson_b: float) -> tuple[float, float]: ...

@@ -3,6 +3,7 @@
 //! checks live in dem-core.
 
 mod convert;
+mod cpu;
 mod errors;
 mod observe;
 mod snapshot;
@@ -336,6 +337,15 @@ fn drive_start<'py>(py: Python<'py>, drive: PyRef<'py, PyDrive>) -> PyResult<(Ar
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let missing = cpu::missing_features();
+    if !missing.is_empty() {
+        return Err(pyo3::exceptions::PyImportError::new_err(format!(
+            "granrust's kernel was built for x86-64-v3 and this processor lacks {}; rebuild it on this \
+             machine, in the project's checkout: RUSTFLAGS=\"-C target-cpu=native\" pip install .",
+            missing.join(", ")
+        )));
+    }
+    m.add("target_features", cpu::compiled_features())?;
     m.add_class::<PySystem>()?;
     m.add_class::<PySnapshot>()?;
     m.add_class::<PyContact>()?;
