@@ -3,35 +3,35 @@
 //! instruction would kill the interpreter with an illegal-instruction signal, far from any
 //! message. The check runs before anything else when the module is imported.
 
+/// Calls `$then!` with the x86-64-v3 features as literals (`is_x86_feature_detected!` takes
+/// nothing else).
+macro_rules! with_v3_features {
+    ($then:ident) => {
+        $then!("avx", "avx2", "fma", "bmi1", "bmi2", "lzcnt", "movbe")
+    };
+}
+
 /// The x86-64-v3 features this build was compiled with (empty for a baseline build and on
 /// other architectures).
 pub fn compiled_features() -> Vec<&'static str> {
-    let mut compiled = Vec::new();
     macro_rules! compiled {
         ($($feature:tt),*) => {
-            $(if cfg!(target_feature = $feature) {
-                compiled.push($feature);
-            })*
+            [$((cfg!(target_feature = $feature), $feature)),*]
         };
     }
-    compiled!("avx", "avx2", "fma", "bmi1", "bmi2", "lzcnt", "movbe");
-    compiled
+    with_v3_features!(compiled).into_iter().filter_map(|(on, feature)| on.then_some(feature)).collect()
 }
 
 /// The compiled features this processor lacks.
 pub fn missing_features() -> Vec<&'static str> {
     #[cfg(target_arch = "x86_64")]
     {
-        let mut missing = Vec::new();
         macro_rules! missing {
             ($($feature:tt),*) => {
-                $(if cfg!(target_feature = $feature) && !std::arch::is_x86_feature_detected!($feature) {
-                    missing.push($feature);
-                })*
+                [$((cfg!(target_feature = $feature) && !std::arch::is_x86_feature_detected!($feature), $feature)),*]
             };
         }
-        missing!("avx", "avx2", "fma", "bmi1", "bmi2", "lzcnt", "movbe");
-        missing
+        with_v3_features!(missing).into_iter().filter_map(|(lacking, feature)| lacking.then_some(feature)).collect()
     }
     #[cfg(not(target_arch = "x86_64"))]
     Vec::new()
