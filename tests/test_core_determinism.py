@@ -102,11 +102,12 @@ def test_steps_taken_one_call_at_a_time_equal_one_call():
     vane = Path(__file__).resolve().parents[1] / "examples" / "vane.toml"
     for make in (lambda: heap(threads=1), lambda: build(load(vane), threads=1).system):
         whole, stepped = make(), make()
+        start = whole.velocity.copy()
         whole.run(40)
         for _ in range(40):
             stepped.run(1)
         assert stepped.step == whole.step == 40
-        assert np.any(whole.velocity != make().velocity)
+        assert np.any(whole.velocity != start)
         assert_bitwise(state(whole), state(stepped))
 
 

@@ -177,3 +177,32 @@ pub fn kick(parts: &mut Particles, gravity: &Vec3, dt: f64) -> Option<usize> {
         (0..force.len()).find(|&i| !finite(&force[i], &torque[i]))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The drift sweep's branch-free checks give the answers of the per-component ones they
+    /// stand for: `between` that of `fault` (closed and periodic axes, the box's faces, NaN
+    /// and infinities), `finite` that of `f64::is_finite` on every component.
+    #[test]
+    fn branch_free_checks_agree_with_the_plain_ones() {
+        let domain = Domain { lo: Vec3::new(0.0, -1.0, 0.0), hi: Vec3::new(1.0, 1.0, 2.0), periodic: [true, false, false] };
+        let (lo, hi) = domain.keep_bounds();
+        let values = [0.5, -1.0, 1.0, 2.0, -3.0, 5.0, 1e300, f64::MAX, f64::INFINITY, f64::NEG_INFINITY, f64::NAN];
+        let mut outside = 0;
+        for &a in &values {
+            for &b in &values {
+                for &c in &values {
+                    let x = Vec3::new(a, b, c);
+                    assert_eq!(between(&x, &lo, &hi), fault(&domain, &x).is_none(), "{x:?}");
+                    outside += usize::from(fault(&domain, &x).is_some());
+                    let plain = |v: &Vec3| v.iter().all(|c| c.is_finite());
+                    assert_eq!(finite(&x, &Vec3::zeros()), plain(&x), "{x:?}");
+                    assert_eq!(finite(&Vec3::zeros(), &x), plain(&x), "{x:?}");
+                }
+            }
+        }
+        assert!(outside > 0 && outside < values.len().pow(3));
+    }
+}

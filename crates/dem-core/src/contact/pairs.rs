@@ -248,8 +248,9 @@ struct Candidate {
 
 /// The contacts of a run of listed pairs, handed to `emit` in pair order. The pairs are
 /// taken a batch at a time: screened first (the separated ones only have their history
-/// cleared, if they touched), then the geometry of the batch's candidates, then the normal forces of those
-/// that touch (with their shear histories turned), then the rest of each contact. The
+/// cleared, if they touched), then the geometry of the batch's candidates, then the normal
+/// forces of those that touch (with their shear histories turned), then the rest of each
+/// contact. The
 /// square roots and divisions of the first stages do not depend on each other from pair to
 /// pair, so the processor overlaps them instead of waiting for each in turn, as it must
 /// within one contact (measured: see benches/README.md). Every contact's arithmetic is the
